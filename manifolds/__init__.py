@@ -1,0 +1,27 @@
+"""Manifold Bézier's engine: the de Casteljau algorithm on manifolds (Nava-Yazdani and Polthier,
+CAGD 2013), in pure numpy. Knows nothing of Blender.
+
+    import numpy as np, manifolds
+    s2 = manifolds.Sphere(2)
+    curve = manifolds.bezier(s2.geodesic, controls, np.linspace(0, 1, 100))
+"""
+
+from . import tolerances
+from .basic import BasicFunction, blend, conjugate, dynamical
+from .decasteljau import (aitken, bernstein_basis, bezier, c1_segments, composite, polygon,
+                          reflect_handle, subdivide, trace_by_subdivision)
+from .errors import ManifoldError
+from .euclidean import Euclidean, PositiveReals
+from .product import Product
+from .rigid import RigidMotions
+from .rotations import Rotations
+from .space import Space
+from .spd import SPD, InvertibleMatrices
+from .sphere import Sphere
+
+__all__ = [
+    "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "bernstein_basis", "bezier",
+    "c1_segments", "composite", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
+    "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
+    "SPD", "InvertibleMatrices", "Sphere", "tolerances",
+]

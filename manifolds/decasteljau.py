@@ -1,0 +1,237 @@
+"""The Φ-de Casteljau algorithm (Definition 2) for any basic function, and what is built on it.
+
+Shapes: control points ``(..., n+1, *S)`` where ``...`` is a batch of curves and ``S`` the space's
+point shape; parameters ``t`` are a 1-D array of length T; curves come back as ``(..., T, *S)``.
+Every level of the triangle is one vectorised call of Φ over all curves and parameters.
+"""
+
+from math import comb
+
+import numpy as np
+
+from . import tolerances
+from .errors import ManifoldError, as_float_array
+
+#: Evaluate at most about this many point coordinates per level at once, to stay in cache.
+CHUNK_FLOATS = 1 << 17
+
+
+def validate_controls(phi, points, name="control points"):
+    array = phi.space.check(points, name)
+    if array.ndim == phi.space.point_ndim or array.shape[array.ndim - phi.space.point_ndim - 1] < 2:
+        raise ManifoldError(f"{name}: need at least two control points along axis "
+                            f"{-phi.space.point_ndim - 1}, got shape {array.shape}")
+    return array
+
+
+def validate_parameters(t, low=0.0, high=1.0, name="t"):
+    t = as_float_array(t, name)
+    if t.ndim > 1:
+        raise ManifoldError(f"{name}: expected a scalar or 1-D array, got shape {t.shape}")
+    t = np.atleast_1d(t)
+    if np.any(t < low) or np.any(t > high):
+        raise ManifoldError(f"{name}: parameters must lie in [{low:g}, {high:g}], "
+                            f"got range [{t.min():g}, {t.max():g}]")
+    return t
+
+
+def _slice_controls(k, index):
+    """Index tuple that applies `index` to the control-point axis of arrays with point ndim k."""
+    return (Ellipsis, index) + (slice(None),) * k
+
+
+def _triangle(phi, controls, level_parameters, keep_edges=False):
+    """Run the triangle of Definition 2 on controls ``(..., n+1, *S)``.
+
+    `level_parameters(r)` gives the parameters of level r, broadcastable to ``(..., n+1-r)``.
+    Returns the apex ``p_0^n`` and, with `keep_edges`, the lists of first and last points per level
+    (the two control polygons of de Casteljau subdivision).
+    """
+    k = phi.space.point_ndim
+    first, last = [], []
+    level = controls
+    n = controls.shape[controls.ndim - k - 1] - 1
+    for r in range(1, n + 1):
+        if keep_edges:
+            first.append(level[_slice_controls(k, 0)])
+            last.append(level[_slice_controls(k, -1)])
+        try:
+            level = phi(level[_slice_controls(k, slice(None, -1))],
+                        level[_slice_controls(k, slice(1, None))], level_parameters(r))
+        except ManifoldError as error:
+            raise ManifoldError(f"Φ = {phi.name} failed at level {r} of {n} of the de Casteljau "
+                                f"triangle: {error}") from None
+    apex = level[_slice_controls(k, 0)]
+    if keep_edges:
+        first.append(apex)
+        last.append(apex)
+    return apex, first, last
+
+
+def _control_axis(phi, controls):
+    return controls.ndim - phi.space.point_ndim - 1
+
+
+def _evaluate(phi, controls, t, parameters_for_chunk):
+    """Evaluate the apex for every parameter in `t`, chunked along t; returns ``(..., T, *S)``."""
+    k = phi.space.point_ndim
+    axis = _control_axis(phi, controls)
+    batch, n_controls = controls.shape[:axis], controls.shape[axis]
+    per_t = max(1, n_controls * phi.space.point_size * int(np.prod(batch, dtype=int)))
+    chunk = max(1, CHUNK_FLOATS // per_t)
+    expanded = np.expand_dims(controls, axis)
+    out = np.empty(batch + (len(t),) + phi.space.point_shape)
+    for start in range(0, len(t), chunk):
+        tc = t[start:start + chunk]
+        shape = batch + (len(tc), n_controls) + phi.space.point_shape
+        apex, _, _ = _triangle(phi, np.broadcast_to(expanded, shape), parameters_for_chunk(tc))
+        out[_slice_controls(k, slice(start, start + len(tc)))] = apex
+    return out
+
+
+def bezier(phi, points, t):
+    """The Bézier curve p(t) = p_0^n(t) of Definition 2, at every parameter of `t` in [0, 1].
+
+    phi: a BasicFunction. points: ``(..., n+1, *S)``. t: scalar or ``(T,)``. Returns ``(..., T, *S)``.
+    """
+    controls = validate_controls(phi, points)
+    t = validate_parameters(t)
+    return _evaluate(phi, controls, t, lambda tc: (lambda r: tc[:, None]))
+
+
+def aitken(phi, points, t, knots=None):
+    """Aitken's interpolating variant of Definition 2: p(t_i) = p_i for knots t_0 < … < t_n.
+
+    Level r uses Φ at (t − t_i) / (t_{i+r} − t_i), which leaves [0, 1]: Φ must extend beyond the
+    segment (true for every dynamical Φ whose f is defined on the vectors reached).
+    knots default to i / n; t must lie in [t_0, t_n].
+    """
+    controls = validate_controls(phi, points)
+    n = controls.shape[controls.ndim - phi.space.point_ndim - 1] - 1
+    knots = np.linspace(0.0, 1.0, n + 1) if knots is None else as_float_array(knots, "knots")
+    if knots.shape != (n + 1,):
+        raise ManifoldError(f"knots: expected {n + 1} knots for {n + 1} control points, got shape {knots.shape}")
+    steps = np.diff(knots)
+    if np.any(steps <= 0):
+        i = int(np.argmax(steps <= 0))
+        raise ManifoldError(f"knots: must be strictly increasing, but knots[{i}] = {knots[i]:g} "
+                            f">= knots[{i + 1}] = {knots[i + 1]:g}")
+    t = validate_parameters(t, knots[0], knots[-1])
+
+    def parameters_for_chunk(tc):
+        def level(r):
+            return (tc[:, None] - knots[:n + 1 - r]) / (knots[r:] - knots[:n + 1 - r])
+        return level
+
+    return _evaluate(phi, controls, t, parameters_for_chunk)
+
+
+def polygon(phi, points, samples=16):
+    """The control polygon L(p_0, …, p_n) of Definition 3: each segment sampled at `samples`
+    parameters. Returns ``(..., n, samples, *S)``."""
+    controls = validate_controls(phi, points)
+    k = phi.space.point_ndim
+    axis = _control_axis(phi, controls)
+    t = np.linspace(0.0, 1.0, int(samples))
+    shape = controls.shape[:axis] + (controls.shape[axis] - 1, len(t)) + phi.space.point_shape
+    x, y = (np.broadcast_to(np.expand_dims(controls[_slice_controls(k, part)], axis + 1), shape)
+            for part in (slice(None, -1), slice(1, None)))
+    return phi(x, y, t)
+
+
+def _subdivide(phi, controls, s):
+    _, first, last = _triangle(phi, controls, lambda r: s, keep_edges=True)
+    axis = _control_axis(phi, controls)
+    return np.stack(first, axis=axis), np.stack(last[::-1], axis=axis)
+
+
+def subdivide(phi, points, s=0.5):
+    """De Casteljau subdivision at `s`: the left polygon (p_0^0(s), …, p_0^n(s)) and the right
+    polygon (p_0^n(s), p_1^{n-1}(s), …, p_n^0(s)), each ``(..., n+1, *S)``."""
+    controls = validate_controls(phi, points)
+    return _subdivide(phi, controls, float(validate_parameters(s, name="s")[0]))
+
+
+def trace_by_subdivision(phi, points, depth):
+    """Trace the curve by `depth` rounds of subdivision at 1/2, all polygons of a round at once.
+
+    Returns the 2**depth + 1 junction points ``(..., 2**depth + 1, *S)``: they stay fixed under
+    further subdivision, so they lie on the limit curve; for the Euclidean Φ they are p(j / 2**depth).
+    Each round works on polygons half as large, which keeps Φ near the diagonal even when the
+    original control polygon is large.
+    """
+    controls = validate_controls(phi, points)
+    if not 0 <= int(depth) <= 24:
+        raise ManifoldError(f"depth: must be between 0 and 24, got {depth}")
+    k = phi.space.point_ndim
+    axis = _control_axis(phi, controls)
+    polygons = np.expand_dims(controls, axis)  # (..., K=1, n+1, *S)
+    for _ in range(int(depth)):
+        pair = np.stack(_subdivide(phi, polygons, 0.5), axis=axis + 1)  # (..., K, 2, n+1, *S)
+        polygons = pair.reshape(pair.shape[:axis] + (-1,) + pair.shape[axis + 2:])
+    starts = polygons[_slice_controls(k, 0)]  # (..., K, *S)
+    end = polygons[_slice_controls(k, -1)][_slice_controls(k, slice(-1, None))]
+    return np.concatenate([starts, end], axis=axis)
+
+
+def bernstein_basis(n, t):
+    """The Bernstein polynomials B_0 … B_n of degree n at `t`: ``(T, n+1)``."""
+    t = np.atleast_1d(np.asarray(t, dtype=np.float64))[:, None]
+    i = np.arange(n + 1)
+    binomial = np.array([comb(n, j) for j in range(n + 1)], dtype=np.float64)
+    return binomial * t ** i * (1.0 - t) ** (n - i)
+
+
+def _segments(phi, segments):
+    controls = validate_controls(phi, segments, "segments")
+    axis = _control_axis(phi, controls)
+    if axis < 1:
+        raise ManifoldError(f"segments: expected shape (S, n+1, *{phi.space.point_shape}), got {controls.shape}")
+    return controls, axis
+
+
+def reflect_handle(space, handle, junction):
+    """exp(junction, −log(junction, handle)): the handle mirrored through the junction, which makes
+    two geodesic Bézier segments of equal degree meet with equal velocity (Theorem 8 c)."""
+    return space.exp(junction, -space.log(junction, handle))
+
+
+def c1_segments(phi, segments):
+    """A copy of `segments` ``(S, n+1, *S)`` in which the first handle of every segment after the
+    first is the reflection of the previous segment's last handle through their junction.
+
+    Needs degree ≥ 2 and segments that share end points (checked)."""
+    controls, axis = _segments(phi, segments)
+    k = phi.space.point_ndim
+    if controls.shape[axis] < 3:
+        raise ManifoldError("segments: a C¹ join needs degree ≥ 2 (three or more control points each)")
+    _check_chained(phi, controls)
+    out = controls.copy()
+    for j in range(1, controls.shape[0]):
+        out[j][_slice_controls(k, 1)] = reflect_handle(
+            phi.space, out[j - 1][_slice_controls(k, -2)], out[j][_slice_controls(k, 0)])
+    return out
+
+
+def _check_chained(phi, controls):
+    k = phi.space.point_ndim
+    ends = controls[:-1][_slice_controls(k, -1)]
+    starts = controls[1:][_slice_controls(k, 0)]
+    gap = phi.space.dist(ends, starts)
+    scale = 1.0 + np.abs(controls).max()
+    if np.any(gap > tolerances.MEMBERSHIP * scale):
+        j = int(np.argmax(gap))
+        raise ManifoldError(f"segments: segment {j} ends {gap[j]:.3g} away from where segment {j + 1} starts; "
+                            "consecutive segments must share their end point")
+
+
+def composite(phi, segments, samples):
+    """Evaluate a chain of Bézier segments ``(S, n+1, *S)`` sharing end points, `samples` per
+    segment, as one polyline ``(S * (samples − 1) + 1, *S)`` without repeated junctions."""
+    controls, _ = _segments(phi, segments)
+    _check_chained(phi, controls)
+    if int(samples) < 2:
+        raise ManifoldError(f"samples: need at least 2 per segment, got {samples}")
+    curves = bezier(phi, controls, np.linspace(0.0, 1.0, int(samples)))  # (S, T, *S)
+    body = curves[:, :-1].reshape((-1,) + phi.space.point_shape)
+    return np.concatenate([body, curves[-1, -1:]], axis=0)
