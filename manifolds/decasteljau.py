@@ -123,7 +123,12 @@ def aitken(phi, points, t, knots=None):
             return (tc[:, None] - knots[:n + 1 - r]) / (knots[r:] - knots[:n + 1 - r])
         return level
 
-    return _evaluate(phi, controls, t, parameters_for_chunk)
+    try:
+        return _evaluate(phi, controls, t, parameters_for_chunk)
+    except ManifoldError as error:
+        reach = max(abs(knots[-1] - knots[0]) / step for step in steps)
+        raise ManifoldError(f"Aitken's algorithm evaluates Φ beyond its segment (parameters up to "
+                            f"±{reach:.3g}), which {phi.name} does not allow here: {error}") from None
 
 
 def polygon(phi, points, samples=16):

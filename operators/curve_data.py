@@ -1,0 +1,67 @@
+"""Blender data in and out as numpy arrays (foreach_get / foreach_set); no math here."""
+
+import bpy
+import numpy as np
+
+
+def addon_preferences(context):
+    """This extension's preferences (None when it runs unregistered, e.g. imported by a script)."""
+    addon = context.preferences.addons.get(__package__.rpartition(".")[0])
+    return addon.preferences if addon is not None else None
+
+
+def object_locations(objects):
+    """World-space locations of `objects` as a (k, 3) array."""
+    return np.array([obj.matrix_world.translation[:] for obj in objects], dtype=np.float64).reshape(-1, 3)
+
+
+def read_vectors(collection, attribute="co", size=3):
+    """A (k, size) array of a vector property over a collection."""
+    flat = np.empty(len(collection) * size, dtype=np.float64)
+    collection.foreach_get(attribute, flat)
+    return flat.reshape(-1, size)
+
+
+def write_vectors(collection, values, attribute="co"):
+    """Fill a collection of PropertyGroups (resized to len(values)) with rows of `values`."""
+    values = np.asarray(values, dtype=np.float64)
+    collection.clear()
+    for _ in range(len(values)):
+        collection.add()
+    collection.foreach_set(attribute, values.ravel())
+
+
+def write_polyline(curve, points, cyclic=False):
+    """Replace the splines of a Curve datablock by one POLY spline through `points` (k, 3)."""
+    points = np.asarray(points, dtype=np.float64)
+    curve.splines.clear()
+    spline = curve.splines.new('POLY')
+    spline.points.add(len(points) - 1)
+    homogeneous = np.ones((len(points), 4))
+    homogeneous[:, :3] = points
+    spline.points.foreach_set("co", homogeneous.ravel())
+    spline.use_cyclic_u = cyclic
+    curve.update_tag()
+
+
+def new_curve_object(context, name, bevel_depth=0.0):
+    """A new 3D Curve object linked to the active collection, selected and active."""
+    curve = bpy.data.curves.new(name, 'CURVE')
+    curve.dimensions = '3D'
+    curve.bevel_depth = bevel_depth
+    curve.bevel_resolution = 4
+    obj = bpy.data.objects.new(name, curve)
+    context.collection.objects.link(obj)
+    for other in context.selected_objects:
+        other.select_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+    return obj
+
+
+def remove_object(obj):
+    """Delete an object and its (now unused) curve data."""
+    data = obj.data
+    bpy.data.objects.remove(obj)
+    if data is not None and data.users == 0:
+        bpy.data.curves.remove(data)

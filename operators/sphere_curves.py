@@ -1,0 +1,152 @@
+"""Bézier curves on the unit sphere S² (Example 15 and Example 12), as Curve objects."""
+
+import contextlib
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+from .. import manifolds
+from .curve_data import addon_preferences, new_curve_object, object_locations, read_vectors, write_polyline, write_vectors
+
+SPHERE = manifolds.Sphere(2)
+
+SEGMENT_ITEMS = (
+    ('GEODESIC', "Geodesic", "Great-circle arcs from the sphere's exp and log (Example 15)"),
+    ('TANGENT_PROJECTION', "Tangent Projection",
+     "Project onto the tangent plane and back (Example 15): the same arcs, reparametrised; "
+     "control points must stay within 90° of each other"),
+    ('STEREOGRAPHIC', "Stereographic",
+     "Straight lines in the stereographic plane (Example 12): a rational curve; avoid the north pole"),
+)
+EVALUATION_ITEMS = (
+    ('DIRECT', "Direct", "The de Casteljau algorithm at every sample (Definition 2)"),
+    ('SUBDIVISION', "Subdivision", "Recursive de Casteljau subdivision at 1/2, 2^depth + 1 points"),
+    ('INTERPOLATE', "Interpolate", "Aitken's variant: the curve passes through every control point"),
+)
+
+# Four directions within 90° of each other, so that every segment type is defined.
+DEFAULT_DIRECTIONS = ((0.9, -0.5, 0.3), (0.5, 0.2, 0.95), (0.1, 0.8, 0.7), (-0.2, 0.95, -0.05))
+
+
+def segment_function(segment):
+    return {'GEODESIC': SPHERE.geodesic, 'TANGENT_PROJECTION': SPHERE.tangent_projection,
+            'STEREOGRAPHIC': SPHERE.stereographic_segment}[segment]
+
+
+def evaluate_sphere_curve(directions, segment, evaluation, samples, depth, radius):
+    """The curve's points (k, 3) on the sphere of `radius`; raises manifolds.ManifoldError."""
+    phi = segment_function(segment)
+    controls = SPHERE.from_directions(directions, "control directions")
+    if evaluation == 'SUBDIVISION':
+        points = manifolds.trace_by_subdivision(phi, controls, depth)
+    elif evaluation == 'INTERPOLATE':
+        points = manifolds.aitken(phi, controls, np.linspace(0.0, 1.0, samples))
+    else:
+        points = manifolds.bezier(phi, controls, np.linspace(0.0, 1.0, samples))
+    return radius * points
+
+
+@contextlib.contextmanager
+def updates_suspended(settings):
+    """Set several settings without rebuilding the curve after each one."""
+    settings.building = True
+    try:
+        yield settings
+    finally:
+        settings.building = False
+
+
+def rebuild(obj):
+    """Re-evaluate a sphere curve object from the settings stored on it; returns an error text
+    (also kept in settings.status) or "" on success. The last good curve stays on failure."""
+    settings = obj.manifold_bezier
+    try:
+        points = evaluate_sphere_curve(read_vectors(settings.controls), settings.segment,
+                                       settings.evaluation, settings.samples, settings.depth,
+                                       settings.radius)
+    except manifolds.ManifoldError as error:
+        settings.status = str(error)
+        return settings.status
+    write_polyline(obj.data, points)
+    settings.status = ""
+    return ""
+
+
+class MBEZIER_OT_add_sphere_curve(bpy.types.Operator):
+    """Add a Bézier curve on the sphere from the selected empties' directions, or from default points"""
+    bl_idname = "mbezier.add_sphere_curve"
+    bl_label = "Sphere Bézier Curve"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC')
+    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT')
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000)
+    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16)
+    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE')
+    bevel_depth: FloatProperty(name="Bevel Depth", default=0.01, min=0.0, subtype='DISTANCE')
+    use_empties: BoolProperty(name="From Selected Empties", default=True,
+                              description="Use the directions of the selected empties (sorted by name) "
+                                          "as control points; otherwise the default points")
+
+    def _apply_preferences(self, context):
+        """Options the caller did not set take the defaults from the preferences."""
+        preferences = addon_preferences(context)
+        if preferences is None:
+            return
+        for name in ("segment", "evaluation", "samples"):
+            if not self.properties.is_property_set(name):
+                setattr(self, name, getattr(preferences, f"default_{name}"))
+
+    def _directions(self, context):
+        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
+        if not self.use_empties or not empties:
+            return np.array(DEFAULT_DIRECTIONS, dtype=np.float64), "default points"
+        if len(empties) < 2:
+            raise manifolds.ManifoldError("select at least two empties (or none, for the default points)")
+        return object_locations(empties), f"{len(empties)} empties"
+
+    def execute(self, context):
+        self._apply_preferences(context)
+        try:
+            directions, source = self._directions(context)
+            points = evaluate_sphere_curve(directions, self.segment, self.evaluation, self.samples,
+                                           self.depth, self.radius)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        obj = new_curve_object(context, "Sphere Bézier", self.bevel_depth)
+        with updates_suspended(obj.manifold_bezier) as settings:
+            settings.kind = 'SPHERE'
+            for name in ("segment", "evaluation", "samples", "depth", "radius"):
+                setattr(settings, name, getattr(self, name))
+            write_vectors(settings.controls, SPHERE.from_directions(directions))
+        write_polyline(obj.data, points)
+        self.report({'INFO'}, f"Sphere Bézier curve of {len(points)} points from {source}")
+        return {'FINISHED'}
+
+
+class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
+    """Re-evaluate the active Manifold Bézier curve from its stored settings"""
+    bl_idname = "mbezier.rebuild_curve"
+    bl_label = "Rebuild Curve"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind == 'SPHERE'
+
+    def execute(self, context):
+        error = rebuild(context.active_object)
+        if error:
+            self.report({'ERROR'}, error)
+            return {'CANCELLED'}
+        return {'FINISHED'}
+
+
+def draw_add_menu(menu, context):
+    menu.layout.operator(MBEZIER_OT_add_sphere_curve.bl_idname, icon='SPHERE')
+
+
+classes = (MBEZIER_OT_add_sphere_curve, MBEZIER_OT_rebuild_curve)

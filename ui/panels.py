@@ -1,0 +1,50 @@
+"""The sidebar tab of the 3D viewport."""
+
+import bpy
+
+
+class SidebarPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Manifold Bézier"
+
+
+class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
+    bl_label = "Manifold Bézier"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
+        obj = context.active_object
+        if obj is None or obj.type != 'CURVE' or obj.manifold_bezier.kind == 'NONE':
+            layout.label(text="Select a Manifold Bézier curve to edit it")
+            return
+        settings = obj.manifold_bezier
+        layout.use_property_split = True
+        layout.prop(settings, "segment")
+        layout.prop(settings, "evaluation")
+        layout.prop(settings, "depth" if settings.evaluation == 'SUBDIVISION' else "samples")
+        layout.prop(settings, "radius")
+        layout.prop(obj.data, "bevel_depth")
+        if settings.status:
+            layout.label(text=settings.status, icon='ERROR')
+
+
+class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
+    bl_label = "Control Points"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind != 'NONE'
+
+    def draw(self, context):
+        column = self.layout.column(align=True)
+        for index, point in enumerate(context.active_object.manifold_bezier.controls):
+            column.prop(point, "co", text=f"p{index}")
+        self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
+
+
+classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls)
+register, unregister = bpy.utils.register_classes_factory(classes)
