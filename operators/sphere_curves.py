@@ -25,8 +25,8 @@ EVALUATION_ITEMS = (
     ('INTERPOLATE', "Interpolate", "Aitken's variant: the curve passes through every control point"),
 )
 
-# Four directions within 90° of each other, so that every segment type is defined.
-DEFAULT_DIRECTIONS = ((0.9, -0.5, 0.3), (0.5, 0.2, 0.95), (0.1, 0.8, 0.7), (-0.2, 0.95, -0.05))
+# Four directions whose neighbours are under 90° apart, so that every segment type is defined.
+DEFAULT_DIRECTIONS = ((1.0, -0.55, 0.35), (0.15, -0.35, 1.0), (0.85, 0.75, 0.45), (-0.05, 0.85, 0.6))
 
 
 def segment_function(segment):

@@ -1,0 +1,53 @@
+# Sourced by dev/test.sh and dev/demo.sh: makes a Python environment with one bpy release.
+#   ensure_bpy_env VERSION   ->  prints the environment's python path
+set -euo pipefail
+
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENVS="${MANIFOLD_BEZIER_VENVS:-$REPO/.venvs}"
+
+# The shared libraries the bpy wheel links (soname:debian-package).
+BPY_SYSTEM_LIBS="libX11.so.6:libx11-6 libXrender.so.1:libxrender1 libXfixes.so.3:libxfixes3 \
+libXi.so.6:libxi6 libxkbcommon.so.0:libxkbcommon0 libSM.so.6:libsm6 libGL.so.1:libgl1 \
+libEGL.so.1:libegl1 libvulkan.so.1:libvulkan1"
+
+ensure_system_libs() {
+  local missing=() pair
+  for pair in $BPY_SYSTEM_LIBS; do
+    ldconfig -p | grep -q "${pair%%:*}" || missing+=("${pair##*:}")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if [ "$(id -u)" -ne 0 ] || ! command -v apt-get >/dev/null; then
+    echo "missing system libraries for bpy: ${missing[*]} (install them with your package manager)" >&2
+    return 1
+  fi
+  echo "installing system libraries for bpy: ${missing[*]}" >&2
+  apt-get update -qq >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >&2
+}
+
+find_python311() {
+  local candidate
+  for candidate in "${PYTHON:-}" python3.11 python3; do
+    [ -n "$candidate" ] && command -v "$candidate" >/dev/null || continue
+    if "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+      command -v "$candidate"; return 0
+    fi
+  done
+  echo "bpy wheels need Python 3.11; none found (set PYTHON=/path/to/python3.11)" >&2
+  return 1
+}
+
+ensure_bpy_env() {
+  local version="$1" env="$VENVS/bpy-$1" stamp
+  stamp="bpy==$version $(cat "$REPO/dev/requirements-test.txt" | sha1sum | cut -c1-12)"
+  if [ ! -x "$env/bin/python" ] || [ "$(cat "$env/.stamp" 2>/dev/null)" != "$stamp" ]; then
+    ensure_system_libs
+    local python; python="$(find_python311)"
+    echo "setting up $env (bpy $version)" >&2
+    rm -rf "$env"
+    "$python" -m venv "$env"
+    "$env/bin/python" -m pip install -q --disable-pip-version-check -r "$REPO/dev/requirements-test.txt" "bpy==$version" >&2
+    echo "$stamp" > "$env/.stamp"
+  fi
+  echo "$env/bin/python"
+}

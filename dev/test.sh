@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# All the tests (engine, Blender, install tiers) on each supported Blender release.
+#   dev/test.sh [pytest arguments]     e.g. dev/test.sh -k sphere
+# MANIFOLD_BEZIER_BPY_VERSIONS overrides the releases (default: the 4.2 LTS and 5.0).
+source "$(dirname "$0")/env.sh"
+
+VERSIONS="${MANIFOLD_BEZIER_BPY_VERSIONS:-4.2.23 5.0.1}"
+status=0
+summary=()
+for version in $VERSIONS; do
+  python="$(ensure_bpy_env "$version")"
+  echo "=== Blender $version ==="
+  set +e
+  (cd "$REPO" && MANIFOLD_BEZIER_REQUIRE_BPY=1 "$python" -m pytest -p no:cacheprovider "$@")
+  code=$?
+  set -e
+  summary+=("Blender $version: pytest exit $code")
+  [ $code -eq 0 ] || status=1
+done
+printf '%s\n' "${summary[@]}"
+exit $status
