@@ -30,26 +30,40 @@ def vee(m):
 
 
 def _series(theta, closed, series):
-    """`closed(theta)` away from 0 and its Taylor `series(theta)` below SMALL_ANGLE."""
+    """`closed(theta)`, with its Taylor `series(theta)` below SMALL_ANGLE (where closed forms
+    lose digits or divide by zero)."""
     small = theta < tolerances.SMALL_ANGLE
-    safe = np.where(small, 1.0, theta)
-    return np.where(small, series(theta), closed(safe))
+    if not np.any(small):
+        return closed(theta)
+    return np.where(small, series(theta), closed(np.where(small, 1.0, theta)))
 
 
-def rodrigues_coefficients(theta):
-    """a = sin θ / θ, b = (1 − cos θ) / θ², c = (θ − sin θ) / θ³, stable at θ = 0."""
-    a = _series(theta, lambda s: np.sin(s) / s, lambda s: 1 - s * s / 6)
-    b = _series(theta, lambda s: (1 - np.cos(s)) / (s * s), lambda s: 0.5 - s * s / 24)
-    c = _series(theta, lambda s: (s - np.sin(s)) / s ** 3, lambda s: 1 / 6 - s * s / 120)
-    return a, b, c
+def sin_over(theta):
+    """sin θ / θ."""
+    return _series(theta, lambda s: np.sin(s) / s, lambda s: 1 - s * s / 6)
+
+
+def one_minus_cos_over_square(theta):
+    """(1 − cos θ) / θ²."""
+    return _series(theta, lambda s: (1 - np.cos(s)) / (s * s), lambda s: 0.5 - s * s / 24)
+
+
+def minus_sin_over_cube(theta):
+    """(θ − sin θ) / θ³."""
+    return _series(theta, lambda s: (s - np.sin(s)) / s ** 3, lambda s: 1 / 6 - s * s / 120)
+
+
+def inverse_jacobian_coefficient(theta):
+    """(1 − θ sin θ / (2 (1 − cos θ))) / θ², the h² coefficient of the inverse of Example 16's H."""
+    return _series(theta, lambda s: (1 - s * np.sin(s) / (2 * (1 - np.cos(s)))) / (s * s),
+                   lambda s: 1 / 12 + s * s / 720)
 
 
 def so3_exp(skew):
     """exp of (..., 3, 3) skew matrices: Rodrigues' formula I + a W + b W²."""
     theta = np.linalg.norm(vee(skew), axis=-1)
-    a, b, _ = rodrigues_coefficients(theta)
-    square = skew @ skew
-    return np.eye(3) + a[..., None, None] * skew + b[..., None, None] * square
+    a, b = sin_over(theta), one_minus_cos_over_square(theta)
+    return np.eye(3) + a[..., None, None] * skew + b[..., None, None] * (skew @ skew)
 
 
 def rotation_angle(r):
@@ -66,8 +80,7 @@ def so3_log(r, name="rotation"):
     if np.any(theta > np.pi - tolerances.CUT_LOCUS):
         raise ManifoldError(f"{name}: rotation by π (angle {float(theta.max()):.9g}): log and the "
                             "geodesic are not unique there")
-    a, _, _ = rodrigues_coefficients(theta)
-    w = vee(r) / a[..., None]
+    w = vee(r) / sin_over(theta)[..., None]
     # Near π, sin θ is small and the skew part loses digits: read the axis from the symmetric part,
     # (R + Rᵀ)/2 = cos θ I + (1 − cos θ) k kᵀ, and its sign from the skew part.
     near_pi = theta > 2.5
@@ -84,6 +97,20 @@ def _axis_near_pi(r, theta):
     k = outer[np.arange(len(r)), :, column]
     k /= np.linalg.norm(k, axis=-1, keepdims=True)
     return k * np.where(np.sum(k * vee(r), axis=-1) < 0, -1.0, 1.0)[:, None]
+
+
+def inverse_and_det(m):
+    """Inverses and determinants of (..., n, n) matrices; 3×3 by the adjugate (far faster than
+    batched LAPACK for small matrices). Singular matrices give inf/nan: check the determinant."""
+    if m.shape[-2:] != (3, 3):
+        det = np.linalg.det(m)
+        with np.errstate(all="ignore"):
+            return np.linalg.inv(np.where(det[..., None, None] == 0, np.nan, m)), det
+    a, b, c = m[..., 0, :], m[..., 1, :], m[..., 2, :]
+    rows = np.stack([np.cross(b, c), np.cross(c, a), np.cross(a, b)], axis=-1)  # adjugate
+    det = np.einsum("...i,...i->...", a, rows[..., :, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return rows / det[..., None, None], det
 
 
 def polar_rotation(m):

@@ -12,7 +12,8 @@ import numpy as np
 from .basic import BasicFunction
 from .decasteljau import bernstein_basis, validate_controls, validate_parameters
 from .errors import fail_where
-from .linalg import hat, polar_rotation, rodrigues_coefficients, so3_exp, so3_log, transpose, vee
+from .linalg import (hat, inverse_jacobian_coefficient, minus_sin_over_cube, one_minus_cos_over_square,
+                     polar_rotation, so3_exp, so3_log, transpose, vee)
 from .rotations import random_rotations, rotation_conditions
 from .space import Space
 
@@ -22,8 +23,14 @@ BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 def _left_jacobian(h):
     """H = I + (1 − cos θ)/θ² h + (θ − sin θ)/θ³ h² of Example 16 (θ = |h|)."""
     theta = np.linalg.norm(vee(h), axis=-1)
-    _, b, c = rodrigues_coefficients(theta)
+    b, c = one_minus_cos_over_square(theta), minus_sin_over_cube(theta)
     return np.eye(3) + b[..., None, None] * h + c[..., None, None] * (h @ h)
+
+
+def _inverse_left_jacobian(h):
+    """H⁻¹ = I − h/2 + d h² in closed form (d from inverse_jacobian_coefficient)."""
+    d = inverse_jacobian_coefficient(np.linalg.norm(vee(h), axis=-1))
+    return np.eye(3) - 0.5 * h + d[..., None, None] * (h @ h)
 
 
 def _assemble(q, b, last_row):
@@ -43,8 +50,7 @@ def group_exp(v):
 def group_log(x, name="log"):
     """Log of motions: [[log q, H⁻¹ b], [0, 0]] (H from log q)."""
     h = so3_log(x[..., :3, :3], name)
-    u = np.linalg.solve(_left_jacobian(h), x[..., :3, 3:])[..., 0]
-    return _assemble(h, u, 0.0)
+    return _assemble(h, np.einsum("...ij,...j->...i", _inverse_left_jacobian(h), x[..., :3, 3]), 0.0)
 
 
 def inverse(x):

@@ -5,9 +5,10 @@ from functools import cached_property
 
 import numpy as np
 
+from . import tolerances
 from .basic import dynamical
 from .errors import fail_where
-from .linalg import hat, polar_rotation, rotation_angle, so3_exp, so3_log, transpose
+from .linalg import hat, polar_rotation, rotation_angle, so3_exp, so3_log, transpose, vee
 from .space import Space, batch_shape
 
 
@@ -55,17 +56,18 @@ class Rotations(Space):
 
     # -- Example 17: the Cayley map ---------------------------------------------------------
     def cayley_exp(self, x, v):
-        """f(x, v) = x (I + v/2)(I − v/2)⁻¹ (the two factors commute)."""
-        eye = np.eye(3)
-        return x @ np.linalg.solve(eye - 0.5 * v, eye + 0.5 * v)
+        """f(x, v) = x (I + v/2)(I − v/2)⁻¹, in closed form: x (I + (v + v²/2) / (1 + |w|²/4))."""
+        quarter = 0.25 * np.sum(vee(v) ** 2, axis=-1)[..., None, None]
+        return x @ (np.eye(3) + (v + 0.5 * (v @ v)) / (1.0 + quarter))
 
     def cayley_log(self, x, y):
-        """g(x, y) = −2 (I − xᵀy)(I + xᵀy)⁻¹; undefined for rotations by π (I + xᵀy singular)."""
+        """g(x, y) = −2 (I − z)(I + z)⁻¹ with z = xᵀy, in closed form: w = 4 vee(skew z) / (1 + tr z);
+        undefined for rotations by π, where 1 + tr z = 0."""
         z = transpose(x) @ y
-        eye = np.eye(3)
-        angle = rotation_angle(z)
-        fail_where(angle > np.pi - 1e-6, "Cayley log(x, y)", "rotation by π: I + xᵀy is singular", angle)
-        return -2.0 * np.linalg.solve(eye + z, eye - z)
+        denominator = 1.0 + np.trace(z, axis1=-2, axis2=-1)
+        fail_where(denominator <= 4.0 * np.sin(0.5 * tolerances.CUT_LOCUS) ** 2, "Cayley log(x, y)",
+                   "rotation by π: I + xᵀy is singular", denominator)
+        return hat(4.0 * vee(z) / denominator[..., None])
 
     @cached_property
     def cayley(self):

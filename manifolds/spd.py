@@ -12,7 +12,7 @@ import numpy as np
 from . import tolerances
 from .basic import BasicFunction
 from .errors import fail_where
-from .linalg import symmetric_function, symmetrize, transpose
+from .linalg import inverse_and_det, symmetric_function, symmetrize, transpose
 from .space import Space, batch_shape
 
 
@@ -20,9 +20,9 @@ def _scale(x):
     return np.maximum(np.abs(x).max(axis=(-2, -1)), np.finfo(float).tiny)
 
 
-def _singular(m):
-    """Which (..., n, n) matrices have |det| below SINGULAR relative to their scale (zero included)."""
-    return np.abs(np.linalg.det(m)) <= tolerances.SINGULAR * _scale(m) ** m.shape[-1]
+def _singular(det, m):
+    """Which determinants of (..., n, n) matrices are below SINGULAR relative to their scale."""
+    return ~(np.abs(det) > tolerances.SINGULAR * _scale(m) ** m.shape[-1])
 
 
 def _sqrt_and_inverse_sqrt(x):
@@ -94,7 +94,7 @@ class InvertibleMatrices(Space):
         self.point_shape = (self.n, self.n)
 
     def conditions(self, x):
-        yield "det x ≠ 0 (invertible)", np.where(_singular(x), np.inf, 0.0)
+        yield "det x ≠ 0 (invertible)", np.where(_singular(np.linalg.det(x), x), np.inf, 0.0)
 
     def exp(self, x, v):
         return x + v
@@ -108,13 +108,14 @@ class InvertibleMatrices(Space):
     def geodesic_segment(self, x, y, t):
         return x + self.expand(t) * (y - x)
 
-    def _solve_mean(self, x, y, t, rhs):
-        """((1 − t) y + t x)⁻¹ rhs, raising where the mean is singular."""
+    def _inverse_mean(self, x, y, t):
+        """((1 − t) y + t x)⁻¹, raising where the mean is singular."""
         t = self.expand(t)
         mean = (1.0 - t) * y + t * x
-        fail_where(_singular(mean), "rational segment", "(1 − t) y + t x is singular: "
+        inverse, det = inverse_and_det(mean)
+        fail_where(_singular(det, mean), "rational segment", "(1 − t) y + t x is singular: "
                    "the control points are not in a convex subset of GL(n)")
-        return np.linalg.solve(mean, rhs)
+        return inverse
 
     # Both rational forms of Example 4 equal the matrix harmonic interpolation
     # ((1 − t) x⁻¹ + t y⁻¹)⁻¹, since x m⁻¹ y = (y⁻¹ m x⁻¹)⁻¹ = y m⁻¹ x: so both are symmetric, and
@@ -122,7 +123,7 @@ class InvertibleMatrices(Space):
     @cached_property
     def rational(self):
         """Φ_t(x, y) = x ((1 − t) y + t x)⁻¹ y (Example 4)."""
-        return BasicFunction(lambda x, y, t: x @ self._solve_mean(x, y, t, y), self, "rational",
+        return BasicFunction(lambda x, y, t: x @ self._inverse_mean(x, y, t) @ y, self, "rational",
                              symmetric=True)
 
     @cached_property
@@ -130,8 +131,8 @@ class InvertibleMatrices(Space):
         """Φ_t(x, y) = ½ (x m⁻¹ y + y m⁻¹ x), m = (1 − t) y + t x (Example 4)."""
 
         def segment(x, y, t):
-            solved = self._solve_mean(x, y, t, np.concatenate([y, x], axis=-1))
-            return 0.5 * (x @ solved[..., :self.n] + y @ solved[..., self.n:])
+            inverse = self._inverse_mean(x, y, t)
+            return 0.5 * (x @ inverse @ y + y @ inverse @ x)
 
         return BasicFunction(segment, self, "rational symmetric", symmetric=True)
 
