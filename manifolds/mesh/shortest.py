@@ -1,0 +1,572 @@
+"""Exact shortest geodesics between surface points of a triangle mesh (Fig. 5 of the paper).
+
+The path lives in a *sleeve*: a sequence of triangles, each sharing an edge with the next. A sleeve
+unfolds isometrically into the plane, where the shortest path inside it is found by the funnel
+algorithm; it is straight across every edge and bends only at sleeve vertices. Where it bends at
+an interior vertex whose angle on the other side of the path is below π, the path is not locally
+shortest: the sleeve is rerouted around that vertex the other way and the funnel runs again.
+Every reroute shortens the path, so the loop ends with a locally shortest geodesic that passes a
+vertex only where both its angles are at least π. The first sleeve follows the A* shortest edge
+path, which puts the result in the homotopy class of the globally shortest path in practice.
+"""
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ManifoldError
+
+#: Angles (radians) within this of π count as π when deciding whether a bend is locally shortest.
+ANGLE_SLACK = 1e-9
+
+
+@dataclass
+class GeodesicPath:
+    """A shortest path as pieces inside single triangles: piece k runs from barycentric
+    `start[k]` to `end[k]` in triangle `triangles[k]`, with length `lengths[k]`."""
+    triangles: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    lengths: np.ndarray
+    first_direction: np.ndarray   # unit 3D direction of the first piece (in its triangle's plane)
+
+    @property
+    def length(self):
+        return float(self.lengths.sum())
+
+    def point_at(self, fraction):
+        """The surface point (4,) at arc-length `fraction` ∈ [0, 1] of the path."""
+        cumulative = np.cumsum(self.lengths)
+        total = cumulative[-1] if len(cumulative) else 0.0
+        if total <= 0.0:
+            return np.concatenate([[self.triangles[0]], self.start[0]])
+        goal = min(max(fraction, 0.0), 1.0) * total
+        k = int(min(np.searchsorted(cumulative, goal), len(cumulative) - 1))
+        before = cumulative[k] - self.lengths[k]
+        s = 0.0 if self.lengths[k] <= 0 else (goal - before) / self.lengths[k]
+        bary = (1.0 - s) * self.start[k] + s * self.end[k]
+        return np.concatenate([[self.triangles[k]], bary])
+
+
+class ShortestPaths:
+    """Shortest-geodesic queries on a MeshSurface (build once per mesh, query many times)."""
+
+    def __init__(self, mesh, steiner=3):
+        self.mesh = mesh
+        topo = mesh.topology
+        self.topo = topo
+        self.steiner = int(steiner)
+        vertex_count = len(mesh.vertices)
+        # undirected edges: one id per half-edge pair, with its canonical half-edge
+        h = np.arange(len(topo.origin))
+        canonical = (topo.twin < 0) | (h < topo.twin)
+        self.edge_half = h[canonical]
+        edge_id = np.empty(len(h), dtype=np.int64)
+        edge_id[canonical] = np.arange(canonical.sum())
+        paired = ~canonical
+        edge_id[paired] = edge_id[topo.twin[paired]]
+        self.edge_of_half = edge_id
+        # a graph node is a vertex (id < V) or the s-th of `steiner` points on edge e
+        # (id V + e * steiner + s); every triangle lists the nodes on its boundary
+        # in its triangle, the j-th point of edge k sits at fraction (j + 1) / (steiner + 1) from
+        # corner k to corner k + 1; ids count along the edge's canonical direction
+        k = self.steiner
+        along = np.where(canonical.reshape(-1, 3, 1), np.arange(k), k - 1 - np.arange(k))
+        steiner_ids = vertex_count + edge_id.reshape(-1, 3)[:, :, None] * k + along
+        self.triangle_nodes = np.concatenate([mesh.triangles, steiner_ids.reshape(len(mesh.triangles), -1)], axis=1)
+        weights = [np.eye(3)]
+        for corner in range(3):
+            fraction = (np.arange(k) + 1) / (k + 1)
+            rows = np.zeros((k, 3))
+            rows[:, corner], rows[:, (corner + 1) % 3] = 1 - fraction, fraction
+            weights.append(rows)
+        self.node_weights = np.concatenate(weights)           # (3 + 3k, 3)
+        self._best = None                                     # A* costs, reused across queries
+        order = np.argsort(topo.origin, kind="stable")
+        self.vertex_triangles = order // 3
+        self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
+        self.vertex_count = vertex_count
+
+    # -- the first sleeve ------------------------------------------------------------------------
+    def _node_triangles(self, node):
+        if node < self.vertex_count:
+            return self.vertex_triangles[self.vertex_offsets[node]:self.vertex_offsets[node + 1]]
+        half = self.edge_half[(node - self.vertex_count) // self.steiner]
+        twin = self.topo.twin[half]
+        return [half // 3] if twin < 0 else [half // 3, twin // 3]
+
+    def _triangle_node_positions(self, triangles):
+        """Positions (m, 3 + 3k, 3) of the nodes on the boundaries of `triangles`."""
+        corners = self.mesh.vertices[self.mesh.triangles[triangles]]
+        return np.einsum("nc,mcx->mnx", self.node_weights, corners)
+
+    def _ends(self, point):
+        """Graph nodes a surface point reaches straight inside its triangle, their positions and
+        distances: the vertex itself for a point at a vertex, else its triangle's boundary nodes."""
+        triangle, bary = int(point[0]), point[1:]
+        nodes = self.triangle_nodes[triangle]
+        positions = self._triangle_node_positions([triangle])[0]
+        if np.count_nonzero(bary > 0) == 1:
+            corner = int(np.argmax(bary))
+            return [int(nodes[corner])], positions[corner:corner + 1], [0.0], triangle
+        distance = np.linalg.norm(positions - self.mesh.positions(point), axis=1)
+        return nodes.tolist(), positions, distance.tolist(), triangle
+
+    def _graph_path(self, source, target):
+        """A* over vertices and Steiner points on edges (segments inside single triangles), from
+        the source to the target. Returns the node list and, per step, a triangle holding it."""
+        if self._best is None:
+            self._best = np.full(self.vertex_count + self.steiner * len(self.edge_half), math.inf)
+        best = self._best
+        touched = []
+        try:
+            return self._search(source, target, best, touched)
+        finally:
+            best[touched] = math.inf
+
+    def _search(self, source, target, best, touched):
+        t_pos = self.mesh.positions(target)
+        finish_nodes, _, finish_cost, _ = self._ends(target)
+        finish = dict(zip(finish_nodes, finish_cost))
+        start_nodes, start_positions, start_cost, s_tri = self._ends(source)
+        parent, via, where = {}, {}, {}
+        heap = []
+        for node, position, cost in zip(start_nodes, start_positions, start_cost):
+            if cost < best[node]:
+                best[node], parent[node], via[node], where[node] = cost, -1, s_tri, position
+                touched.append(node)
+                heapq.heappush(heap, (cost + float(np.linalg.norm(position - t_pos)), cost, node))
+        answer, answer_cost = None, math.inf
+        width = self.triangle_nodes.shape[1]
+        while heap:
+            estimate, cost, u = heapq.heappop(heap)
+            if estimate >= answer_cost:
+                break
+            if cost > best[u]:
+                continue
+            if u in finish and cost + finish[u] < answer_cost:
+                answer, answer_cost = u, cost + finish[u]
+            triangles = self._node_triangles(u)
+            candidates = self.triangle_nodes[triangles].reshape(-1)
+            positions = self._triangle_node_positions(triangles).reshape(-1, 3)
+            new = cost + np.sqrt(np.sum((positions - where[u]) ** 2, axis=1))
+            better = np.flatnonzero(new < best[candidates])
+            if len(better) == 0:
+                continue
+            # a node may appear in two of the triangles: keep its smallest cost
+            order = better[np.argsort(new[better], kind="stable")]
+            _, first = np.unique(candidates[order], return_index=True)
+            better = order[first]
+            nodes = candidates[better]
+            best[nodes] = new[better]
+            touched.extend(nodes.tolist())
+            estimates = new[better] + np.sqrt(np.sum((positions[better] - t_pos) ** 2, axis=1))
+            owners = np.asarray(triangles)[better // width]
+            for w, c, e, owner, index in zip(nodes.tolist(), new[better].tolist(), estimates.tolist(),
+                                             owners.tolist(), better.tolist()):
+                parent[w], via[w], where[w] = u, owner, positions[index]
+                heapq.heappush(heap, (e, c, w))
+        if answer is None:
+            raise ManifoldError("geodesic: the two points lie on different connected components")
+        nodes, triangles = [answer], []
+        while parent[nodes[-1]] != -1:
+            triangles.append(via[nodes[-1]])
+            nodes.append(parent[nodes[-1]])
+        return nodes[::-1], triangles[::-1]
+
+    def _walk(self, vertex, from_triangle, to_triangle, step):
+        """Triangles around `vertex` from one triangle to another (inclusive) in one rotational
+        direction, or None where the boundary is in the way."""
+        start = self._corner(from_triangle, vertex)
+        run, corner = [from_triangle], start
+        while run[-1] != to_triangle:
+            corner = int(step(corner))
+            if corner < 0 or corner == start:
+                return None
+            run.append(corner // 3)
+        return run
+
+    def _fan(self, vertex, from_triangle, to_triangle):
+        """The narrower of the two ways around `vertex` between two of its triangles."""
+        ways = [self._walk(vertex, from_triangle, to_triangle, step)
+                for step in (self.topo.rotate, self.topo.rotate_back)]
+        ways = [w for w in ways if w is not None]
+        if not ways:
+            raise ManifoldError(f"geodesic: triangles {from_triangle} and {to_triangle} do not share vertex {vertex}")
+        return min(ways, key=lambda way: self._angle(vertex, way))
+
+    def _angle(self, vertex, triangles):
+        mesh = self.mesh
+        return sum(float(mesh.corner_angle[t, list(mesh.triangles[t]).index(vertex)]) for t in triangles)
+
+    def _corner(self, triangle, vertex):
+        corners = self.mesh.triangles[triangle]
+        k = int(np.flatnonzero(corners == vertex)[0])
+        return 3 * triangle + k
+
+    def initial_sleeve(self, source, target):
+        """Triangles along the A* graph path: consecutive steps share an edge point (their
+        triangles are neighbours) or a vertex (joined by the narrower fan around it)."""
+        s_tri, t_tri = int(source[0]), int(target[0])
+        if s_tri == t_tri:
+            return [s_tri]
+        nodes, steps = self._graph_path(source, target)
+        sleeve = [s_tri]
+        for node, triangle in zip(nodes, steps + [t_tri]):
+            if triangle == sleeve[-1]:
+                continue
+            if node < self.vertex_count:
+                way = self._fan(node, sleeve[-1], triangle)
+            else:
+                way = [sleeve[-1], triangle]
+            sleeve.extend(t for t in way[1:] if t != sleeve[-1])
+        return _without_backtracking(sleeve)
+
+    # -- unfolding and the funnel ----------------------------------------------------------------
+    def _shared_half_edge(self, a, b):
+        """The half-edge of triangle a whose twin lies in triangle b."""
+        for k in range(3):
+            twin = self.topo.twin[3 * a + k]
+            if twin >= 0 and twin // 3 == b:
+                return 3 * a + k
+        raise ManifoldError(f"geodesic: triangles {a} and {b} are not adjacent")
+
+    def unfold(self, sleeve):
+        """2D corner positions (len(sleeve), 3, 2), in mesh corner order, and the portals:
+        for each consecutive pair, (left vertex, right vertex, left 2D, right 2D).
+        Plain floats inside the loop: it runs once per triangle of every sleeve tried."""
+        length = self.mesh.edge_length
+        triangles, twin = self.mesh.triangles, self.topo.twin
+        first = sleeve[0]
+        a, b, c = (float(length[3 * first + i]) for i in range(3))   # |01|, |12|, |20|
+        x = (a * a + c * c - b * b) / (2 * a) if a > 0 else 0.0
+        frame = [[(0.0, 0.0), (a, 0.0), (x, math.sqrt(max(c * c - x * x, 0.0)))]]
+        portals = []
+        for j in range(len(sleeve) - 1):
+            t, u = sleeve[j], sleeve[j + 1]
+            k = self._shared_half_edge(t, u) % 3
+            kt = int(twin[3 * t + k]) % 3                   # u's corner where the twin starts
+            here = frame[j]
+            p, q, behind = here[(k + 1) % 3], here[k], here[(k + 2) % 3]   # u's corners kt, kt + 1
+            r = _apex(p, q, float(length[3 * u + (kt + 2) % 3]), float(length[3 * u + (kt + 1) % 3]), behind)
+            placed = [None, None, None]
+            placed[kt], placed[(kt + 1) % 3], placed[(kt + 2) % 3] = p, q, r
+            frame.append(placed)
+            vertex_p, vertex_q = int(triangles[u, kt]), int(triangles[u, (kt + 1) % 3])
+            mx, my = 0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])
+            if (mx - behind[0]) * (p[1] - my) - (my - behind[1]) * (p[0] - mx) > 0:
+                portals.append((vertex_p, vertex_q, p, q))
+            else:
+                portals.append((vertex_q, vertex_p, q, p))
+        return np.array(frame), portals
+
+    def funnel(self, start, end, portals):
+        """Shortest path through the portals (the 'simple stupid funnel'): a list of
+        (2D point, vertex id or −1, portal index)."""
+        start, end = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
+        gates = [(-1, -1, start, start)] + list(portals) + [(-1, -1, end, end)]
+        last_gate = len(gates) - 1
+        path = [(start, -1, -1)]
+        apex = left = right = start
+        apex_i = left_i = right_i = 0
+        left_v = right_v = -1
+        i = 1
+        while i < len(gates):
+            new_left_v, new_right_v, new_left, new_right = gates[i]
+            ax, ay = apex
+            # tighten the right side
+            if _turn(ax, ay, right, new_right) >= 0:
+                if right == apex or _turn(ax, ay, left, new_right) < 0:
+                    right, right_i, right_v = new_right, i, new_right_v
+                else:
+                    if left_i == last_gate:
+                        break
+                    if left != apex:
+                        path.append((left, left_v, left_i - 1))
+                    apex, apex_i = left, left_i
+                    right, right_i, right_v = apex, apex_i, left_v
+                    i = apex_i + 1
+                    continue
+            # tighten the left side
+            if _turn(ax, ay, left, new_left) <= 0:
+                if left == apex or _turn(ax, ay, right, new_left) > 0:
+                    left, left_i, left_v = new_left, i, new_left_v
+                else:
+                    if right_i == last_gate:
+                        break
+                    if right != apex:
+                        path.append((right, right_v, right_i - 1))
+                    apex, apex_i = right, right_i
+                    left, left_i, left_v = apex, apex_i, right_v
+                    i = apex_i + 1
+                    continue
+            i += 1
+        path.append((end, -1, len(portals)))
+        return [(np.array(point), vertex, index) for point, vertex, index in path]
+
+    # -- locally shortest -------------------------------------------------------------------------
+    def _other_way(self, sleeve, first, last, vertex):
+        """The sleeve with its run sleeve[first..last] around `vertex` replaced by the way around
+        the other side (keeping sleeve[first] and sleeve[last]), or None if the boundary blocks it."""
+        forward = int(self.topo.rotate(self._corner(sleeve[first], vertex))) // 3
+        step = self.topo.rotate_back if forward == sleeve[first + 1] else self.topo.rotate
+        way = self._walk(vertex, sleeve[first], sleeve[last], step)
+        if way is None:
+            return None
+        return _without_backtracking(sleeve[:first] + way + sleeve[last + 1:])
+
+    def _far_side_angle(self, sleeve, corners, path, k):
+        """At bend k of the path (a vertex), the surface angle on the side away from the sleeve,
+        and the sleeve run around that vertex."""
+        mesh = self.mesh
+        vertex = path[k][1]
+        run = [j for j, t in enumerate(sleeve) if vertex in mesh.triangles[t]]
+        first, last = _run_around(run, path[k][2])
+        inward = _wedge_offset(mesh, sleeve, corners, first, vertex, path[k - 1][0], first_side=True)
+        outward = _wedge_offset(mesh, sleeve, corners, last, vertex, path[k + 1][0], first_side=False)
+        through_sleeve = self._angle(vertex, sleeve[first:last + 1]) - inward - outward
+        return mesh.angle_sum[vertex] - through_sleeve, first, last
+
+    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000):
+        """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
+        path, source, target), or None if the path comes to touch the vertex `avoid`."""
+        mesh = self.mesh
+        for _ in range(max_reroutes):
+            sleeve, source, target = self._trim_ends(sleeve, source, target)
+            corners, portals = self.unfold(sleeve)
+            path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
+            rerouted = None
+            for k in range(1, len(path) - 1):
+                vertex = path[k][1]
+                if vertex == avoid:
+                    return None
+                if vertex < 0 or mesh.topology.is_boundary_vertex[vertex]:
+                    continue
+                far, first, last = self._far_side_angle(sleeve, corners, path, k)
+                if far < math.pi - ANGLE_SLACK:
+                    rerouted = self._other_way(sleeve, first, last, vertex)
+                    if rerouted is not None:
+                        break
+            if rerouted is None:
+                length = sum(float(np.linalg.norm(b[0] - a[0])) for a, b in zip(path[:-1], path[1:]))
+                return length, sleeve, corners, portals, path, source, target
+            sleeve = rerouted
+        raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
+
+    def _other_classes(self, best):
+        """Try passing vertices beside the path on their other side: a second geodesic there may
+        be shorter. Keeps the shortest found.
+
+        Unfolded around a vertex w of angle defect δ = 2π − Θ(w), the other way round w reaches
+        the end point turned by δ about w, so a second straight path can only exist when w lies
+        within about |δ| · L of the path (L its length): only such vertices are tried."""
+        mesh = self.mesh
+        improved = True
+        while improved:
+            improved = False
+            length, sleeve, corners, _, path, source, target = best
+            touched = {v for _, v, _ in path}
+            polyline = np.array([p for p, _, _ in path])
+            runs = {}
+            for j, triangle in enumerate(sleeve):
+                for k, vertex in enumerate(mesh.triangles[triangle].tolist()):
+                    runs.setdefault(vertex, []).append((j, k))
+            for vertex, places in runs.items():
+                if vertex in touched or mesh.topology.is_boundary_vertex[vertex]:
+                    continue
+                defect = 2 * math.pi - mesh.angle_sum[vertex]
+                j0, k0 = places[0]
+                if _distance_to_polyline(corners[j0, k0], polyline) > 1.5 * abs(defect) * length:
+                    continue
+                indices = [j for j, _ in places]
+                if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:
+                    continue
+                trial = self._other_way(sleeve, indices[0], indices[-1], vertex)
+                if trial is None:
+                    continue
+                # past a cone vertex the other geodesic must stay clear of it; past a saddle it
+                # may run through it
+                cone = defect > ANGLE_SLACK
+                result = self._locally_shortest(trial, source, target, avoid=vertex if cone else -1)
+                if result is not None and result[0] < length * (1 - 1e-12):
+                    best, improved = result, True
+                    break
+        return best
+
+    def path(self, source, target):
+        """The shortest geodesic from surface point `source` (4,) to `target` (4,)."""
+        mesh = self.mesh
+        source, target = np.asarray(source, dtype=np.float64), np.asarray(target, dtype=np.float64)
+        if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
+            raise ManifoldError("geodesic: the two points lie on different connected components")
+        best = self._locally_shortest(self.initial_sleeve(source, target), source, target)
+        best = self._other_classes(best)
+        _, sleeve, corners, portals, path, source, target = best
+        return self._pieces(sleeve, corners, portals, path, source, target)
+
+    def _trim_ends(self, sleeve, source, target):
+        """Start in the last sleeve triangle that still contains the source point (it may sit on a
+        vertex or edge shared by the first few) and end in the first that contains the target."""
+        while len(sleeve) > 1:
+            moved = _express_in(self.mesh, source, sleeve[1])
+            if moved is None:
+                break
+            sleeve, source = sleeve[1:], moved
+        while len(sleeve) > 1:
+            moved = _express_in(self.mesh, target, sleeve[-2])
+            if moved is None:
+                break
+            sleeve, target = sleeve[:-1], moved
+        return sleeve, source, target
+
+    def _pieces(self, sleeve, corners, portals, path, source, target):
+        """Cut the 2D path into one straight piece per sleeve triangle, in its barycentrics: the
+        path bends only at vertices, which sit on portals, so inside a triangle it is straight."""
+        mesh = self.mesh
+        stations = [path[0][0]]
+        segment = 0
+        for j, (_, _, left, right) in enumerate(portals):
+            while segment + 1 < len(path) - 1 and path[segment + 1][2] <= j:
+                segment += 1
+            point, vertex, index = path[segment]
+            if vertex >= 0 and index == j:
+                stations.append(point)          # the path bends at this portal's end point
+            else:
+                stations.append(_crossing(point, path[segment + 1][0], left, right))
+        stations.append(path[-1][0])
+        starts = np.array([_barycentric(corners[j], stations[j]) for j in range(len(sleeve))])
+        ends = np.array([_barycentric(corners[j], stations[j + 1]) for j in range(len(sleeve))])
+        starts[0], ends[-1] = source[1:], target[1:]
+        lengths = np.array([float(np.linalg.norm(stations[j + 1] - stations[j])) for j in range(len(sleeve))])
+        nonzero = np.flatnonzero(lengths > 0)
+        k = int(nonzero[0]) if len(nonzero) else 0
+        frame = mesh.vertices[mesh.triangles[sleeve[k]]]
+        direction = (ends[k] - starts[k]) @ frame
+        norm = np.linalg.norm(direction)
+        return GeodesicPath(np.array(sleeve), starts, ends, lengths,
+                            direction / norm if norm > 0 else direction)
+
+
+def _cross(u, v):
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _turn(ax, ay, b, c):
+    """cross(b − a, c − a): positive when c lies to the left of the ray from a through b."""
+    return (b[0] - ax) * (c[1] - ay) - (b[1] - ay) * (c[0] - ax)
+
+
+def _apex(p, q, to_p, to_q, behind):
+    """The third corner r with |r − p| = to_p and |r − q| = to_q, on the far side of pq from `behind`."""
+    bx, by = q[0] - p[0], q[1] - p[1]
+    length = math.hypot(bx, by)
+    if length == 0:
+        return p
+    along = (to_p * to_p - to_q * to_q + length * length) / (2 * length)
+    height = math.sqrt(max(to_p * to_p - along * along, 0.0))
+    ux, uy = bx / length, by / length
+    if bx * (behind[1] - p[1]) - by * (behind[0] - p[0]) > 0:
+        height = -height
+    return (p[0] + along * ux - height * uy, p[1] + along * uy + height * ux)
+
+
+def _distance_to_polyline(point, polyline):
+    """Smallest distance from a 2D point to a 2D polyline (k, 2)."""
+    a, b = polyline[:-1], polyline[1:]
+    edge = b - a
+    length2 = np.sum(edge * edge, axis=1)
+    s = np.clip(np.sum((point - a) * edge, axis=1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + s[:, None] * edge - point, axis=1)))
+
+
+def _crossing(a, b, left, right):
+    """Where segment a→b meets the portal left→right (clamped onto the portal)."""
+    left, right = np.asarray(left), np.asarray(right)
+    edge = right - left
+    direction = b - a
+    denominator = _cross(direction, edge)
+    if abs(denominator) < 1e-300:
+        return a
+    s = _cross(direction, a - left) / denominator
+    s = min(max(s, 0.0), 1.0)
+    return left + s * edge
+
+
+def _barycentric(corners, point):
+    """Barycentric coordinates of a 2D point in a 2D triangle (clipped and renormalised)."""
+    a, b, c = corners
+    matrix = np.array([[b[0] - a[0], c[0] - a[0]], [b[1] - a[1], c[1] - a[1]]])
+    det = matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0]
+    if abs(det) < 1e-300:
+        return np.array([1.0, 0.0, 0.0])
+    d = point - a
+    v = (matrix[1, 1] * d[0] - matrix[0, 1] * d[1]) / det
+    w = (-matrix[1, 0] * d[0] + matrix[0, 0] * d[1]) / det
+    bary = np.clip(np.array([1.0 - v - w, v, w]), 0.0, None)
+    return bary / bary.sum()
+
+
+def _without_backtracking(sleeve):
+    """Remove immediate returns (… a, b, a …) → (… a …) and repeats."""
+    out = []
+    for triangle in sleeve:
+        if out and out[-1] == triangle:
+            continue
+        if len(out) >= 2 and out[-2] == triangle:
+            out.pop()
+            continue
+        out.append(triangle)
+    return out
+
+
+def _run_around(run, portal_index):
+    """The maximal block of consecutive sleeve indices in `run` that holds the bend, which sits on
+    portal `portal_index` (between sleeve triangles portal_index and portal_index + 1)."""
+    position = run.index(portal_index) if portal_index in run else 0
+    first = last = position
+    while first > 0 and run[first - 1] == run[first] - 1:
+        first -= 1
+    while last + 1 < len(run) and run[last + 1] == run[last] + 1:
+        last += 1
+    return run[first], run[last]
+
+
+def _wedge_offset(mesh, sleeve, corners, j, vertex, toward, first_side):
+    """Angle at `vertex` inside sleeve triangle j between its outer edge (the one not shared with
+    the run's neighbour) and the direction to the 2D point `toward`."""
+    triangle = sleeve[j]
+    k = list(mesh.triangles[triangle]).index(vertex)
+    here = corners[j, k]
+    shared_with = sleeve[j + 1] if first_side else sleeve[j - 1] if j > 0 else None
+    if first_side and j + 1 >= len(sleeve):
+        shared_with = None
+    ends = [(k + 1) % 3, (k + 2) % 3]
+    outer = ends[0]
+    if shared_with is not None:
+        for e in ends:
+            other = int(mesh.triangles[triangle, e])
+            if other in mesh.triangles[shared_with]:
+                outer = ends[1] if e == ends[0] else ends[0]
+                break
+    edge = corners[j, outer] - here
+    aim = toward - here
+    angle = math.atan2(abs(_cross(edge, aim)), float(edge @ aim))
+    return min(max(angle, 0.0), float(mesh.corner_angle[triangle, k]))
+
+
+def _express_in(mesh, point, triangle):
+    """The same surface point in barycentrics of `triangle`, if it lies on that triangle's
+    boundary (a shared vertex or edge), else None."""
+    here = int(point[0])
+    bary = point[1:]
+    support = [int(mesh.triangles[here, i]) for i in range(3) if bary[i] > 0]
+    corners = list(mesh.triangles[triangle])
+    if not all(v in corners for v in support):
+        return None
+    moved = np.zeros(3)
+    for i in range(3):
+        if bary[i] > 0:
+            moved[corners.index(int(mesh.triangles[here, i]))] = bary[i]
+    return np.concatenate([[triangle], moved])

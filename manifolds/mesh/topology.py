@@ -1,0 +1,175 @@
+"""Mesh connectivity built once with numpy: triangulation, welding, half-edges, validation.
+
+Half-edge h = 3 t + k runs from corner k of triangle t to corner k + 1, so a half-edge and the
+corner it leaves from share an index. twin[h] is the opposite half-edge, or −1 on the boundary.
+"""
+
+import numpy as np
+
+from ..errors import ManifoldError
+
+
+def connected_labels(count, a, b):
+    """Connected components of the graph on `count` nodes with edges (a[i], b[i]): each node's
+    label is the smallest node of its component. Vectorised hooking and pointer jumping."""
+    parent = np.arange(count)
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    while True:
+        pa, pb = parent[a], parent[b]
+        differ = pa != pb
+        if not np.any(differ):
+            return parent
+        low, high = np.minimum(pa[differ], pb[differ]), np.maximum(pa[differ], pb[differ])
+        np.minimum.at(parent, high, low)
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+
+
+def polygons_to_triangles(faces):
+    """Fan-triangulate faces given as a (F, k) array or a sequence of index sequences.
+
+    Returns (triangles (T, 3), triangle_face (T,)). Fans suit the convex faces of modelling
+    meshes; for other n-gons pass a triangulation (Blender's loop_triangles) and its face map.
+    """
+    if isinstance(faces, np.ndarray) and faces.ndim == 2:
+        faces = faces.astype(np.int64, copy=False)
+        k = faces.shape[1]
+        if k < 3:
+            raise ManifoldError(f"faces: need at least 3 vertices per face, got shape {faces.shape}")
+        fan = np.arange(1, k - 1)
+        triangles = np.stack([np.repeat(faces[:, :1], k - 2, axis=1), faces[:, fan], faces[:, fan + 1]], axis=-1)
+        return triangles.reshape(-1, 3), np.repeat(np.arange(len(faces)), k - 2)
+    sizes = np.array([len(face) for face in faces], dtype=np.int64)
+    if len(sizes) == 0:
+        raise ManifoldError("faces: the mesh has no faces")
+    if np.any(sizes < 3):
+        i = int(np.argmax(sizes < 3))
+        raise ManifoldError(f"faces[{i}]: a face needs at least 3 vertices, got {int(sizes[i])}")
+    flat = np.concatenate([np.asarray(face, dtype=np.int64) for face in faces])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    face_of = np.repeat(np.arange(len(sizes)), sizes - 2)
+    offset = np.arange(len(face_of)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
+    first = flat[starts[face_of]]
+    second = flat[starts[face_of] + offset + 1]
+    third = flat[starts[face_of] + offset + 2]
+    return np.stack([first, second, third], axis=1), face_of
+
+
+def weld_vertices(vertices):
+    """Merge vertices at identical positions (split UV seams, duplicated vertices).
+    Returns (unique positions, map from input vertex to welded vertex)."""
+    order = np.lexsort(vertices.T[::-1])
+    ordered = vertices[order]
+    new_group = np.ones(len(vertices), dtype=bool)
+    new_group[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    group = np.cumsum(new_group) - 1
+    welded_of = np.empty(len(vertices), dtype=np.int64)
+    welded_of[order] = group
+    return ordered[new_group], welded_of
+
+
+class Topology:
+    """Half-edge connectivity of a triangle mesh, validated.
+
+    Raises ManifoldError for non-manifold edges (more than two faces), inconsistent winding, and
+    non-manifold vertices (faces that meet only at a vertex), naming the elements.
+    """
+
+    def __init__(self, triangles, vertex_count, triangle_face, vertex_label=None):
+        self.triangles = triangles
+        self.vertex_label = np.arange(vertex_count) if vertex_label is None else vertex_label
+        self.vertex_count = vertex_count
+        self.triangle_face = triangle_face
+        count = 3 * len(triangles)
+        self.origin = triangles.reshape(-1)                         # half-edge start vertex
+        self.target = triangles[:, [1, 2, 0]].reshape(-1)           # half-edge end vertex
+        self.twin = self._pair_half_edges()
+        self.triangle_of = np.arange(count) // 3
+        self.component = connected_labels(len(triangles), *self._triangle_links())
+        self._check_vertices()
+
+    def _face(self, half_edge):
+        return int(self.triangle_face[half_edge // 3])
+
+    def _pair_half_edges(self):
+        low = np.minimum(self.origin, self.target)
+        high = np.maximum(self.origin, self.target)
+        key = low * np.int64(self.vertex_count) + high
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+        starts = np.flatnonzero(np.concatenate([[True], sorted_key[1:] != sorted_key[:-1]]))
+        sizes = np.diff(np.concatenate([starts, [len(key)]]))
+        if np.any(sizes > 2):
+            group = int(np.argmax(sizes > 2))
+            halves = order[starts[group]:starts[group] + sizes[group]]
+            a, b = sorted((int(self.vertex_label[low[halves[0]]]), int(self.vertex_label[high[halves[0]]])))
+            faces = sorted({self._face(h) for h in halves})
+            raise ManifoldError(f"mesh: non-manifold edge between vertices {a} and {b}, shared by "
+                                f"{len(faces)} faces {faces}; each edge may border at most two faces")
+        twin = np.full(len(key), -1, dtype=np.int64)
+        pairs = starts[sizes == 2]
+        first, second = order[pairs], order[pairs + 1]
+        same_direction = self.origin[first] == self.origin[second]
+        if np.any(same_direction):
+            i = int(np.argmax(same_direction))
+            raise ManifoldError(
+                f"mesh: faces {self._face(first[i])} and {self._face(second[i])} are wound in opposite "
+                f"directions along the edge between vertices {int(self.vertex_label[self.origin[first[i]]])} and "
+                f"{int(self.vertex_label[self.target[first[i]]])} (in Blender: Mesh > Normals > Recalculate Outside)")
+        twin[first], twin[second] = second, first
+        return twin
+
+    def _triangle_links(self):
+        inner = np.flatnonzero(self.twin >= 0)
+        return inner // 3, self.twin[inner] // 3
+
+    def rotate(self, corner):
+        """The corner at the same vertex in the next triangle counter-clockwise, or −1 at the
+        boundary (corners and outgoing half-edges share indices)."""
+        corner = np.asarray(corner)
+        incoming = 3 * (corner // 3) + (corner + 2) % 3
+        return self.twin[incoming]
+
+    def rotate_back(self, corner):
+        """The corner at the same vertex in the next triangle clockwise, or −1 at the boundary."""
+        corner = np.asarray(corner)
+        opposite = self.twin[corner]
+        return np.where(opposite >= 0, 3 * (opposite // 3) + (opposite + 1) % 3, -1)
+
+    def _check_vertices(self):
+        corners = np.arange(len(self.origin))
+        nxt = self.rotate(corners)
+        linked = nxt >= 0
+        labels = connected_labels(len(corners), corners[linked], nxt[linked])
+        fans = np.unique(np.stack([self.origin, labels], axis=1), axis=0)[:, 0]
+        fan_count = np.bincount(fans, minlength=self.vertex_count)
+        if np.any(fan_count > 1):
+            v = int(np.argmax(fan_count > 1))
+            faces = sorted({self._face(c) for c in corners[self.origin == v]})
+            raise ManifoldError(f"mesh: non-manifold vertex {int(self.vertex_label[v])}: its faces {faces} form "
+                                f"{int(fan_count[v])} separate fans that meet only at the vertex")
+        used = np.bincount(self.origin, minlength=self.vertex_count) > 0
+        self.vertex_used = used
+        boundary = np.zeros(self.vertex_count, dtype=bool)
+        boundary[self.origin[self.twin < 0]] = True
+        self.is_boundary_vertex = boundary
+        # A corner per vertex from which a counter-clockwise walk covers the whole fan: on the
+        # boundary, the corner whose clockwise neighbour is missing.
+        start = np.full(self.vertex_count, -1, dtype=np.int64)
+        start[self.origin[::-1]] = corners[::-1]
+        boundary_start = corners[self.rotate_back(corners) < 0]
+        start[self.origin[boundary_start]] = boundary_start
+        self.vertex_corner = start
+
+    def fan(self, vertex):
+        """The corners around `vertex`, counter-clockwise, starting at the boundary if any."""
+        first = int(self.vertex_corner[vertex])
+        corners = [first]
+        while True:
+            nxt = int(self.rotate(corners[-1]))
+            if nxt < 0 or nxt == first:
+                return corners
+            corners.append(nxt)
