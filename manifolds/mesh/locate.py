@@ -109,3 +109,51 @@ class TriangleGrid:
                 break
             ring += 1
         return best
+
+
+def line_hits(origin, direction, a, b, c):
+    """Möller–Trumbore: parameters s (k,) where the line origin + s·direction meets each
+    triangle (a, b, c) (k, 3), with barycentrics (k, 3); NaN where it misses or is parallel."""
+    e1, e2 = b - a, c - a
+    p = np.cross(direction, e2)
+    det = np.sum(e1 * p, axis=1)
+    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) * np.linalg.norm(direction)
+    ok = np.abs(det) > 1e-14 * np.maximum(scale, np.finfo(float).tiny)
+    inverse = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    t = origin - a
+    u = np.sum(t * p, axis=1) * inverse
+    q = np.cross(t, e1)
+    v = np.sum(direction * q, axis=1) * inverse
+    s = np.sum(e2 * q, axis=1) * inverse
+    slack = 1e-12
+    inside = ok & (u >= -slack) & (v >= -slack) & (u + v <= 1 + slack)
+    bary = np.clip(np.stack([1 - u - v, u, v], axis=1), 0.0, None)
+    bary /= np.maximum(bary.sum(axis=1, keepdims=True), np.finfo(float).tiny)
+    return np.where(inside, s, np.nan), bary
+
+
+def _segment_cells(grid, start, end):
+    low, high = np.minimum(start, end), np.maximum(start, end)
+    first, last = grid._cell(low[None])[0], grid._cell(high[None])[0]
+    axes = [np.arange(f, l + 1) for f, l in zip(first, last)]
+    cells = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    keys = grid._key(cells)
+    left = np.searchsorted(grid.sorted_keys, keys, "left")
+    right = np.searchsorted(grid.sorted_keys, keys, "right")
+    pieces = [grid.sorted_triangles[l:r] for l, r in zip(left, right) if r > l]
+    return np.unique(np.concatenate(pieces)) if pieces else np.empty(0, dtype=np.int64)
+
+
+def nearest_hit_on_line(grid, point, direction, reach):
+    """The surface point where the line point + s·direction (|s| ≤ reach) meets the mesh with the
+    smallest |s|: (triangle, barycentric (3,), s), or None."""
+    candidates = _segment_cells(grid, point - reach * direction, point + reach * direction)
+    if len(candidates) == 0:
+        return None
+    corners = grid.vertices[grid.triangles[candidates]]
+    s, bary = line_hits(point, direction, corners[:, 0], corners[:, 1], corners[:, 2])
+    s = np.where(np.abs(s) <= reach, s, np.nan)
+    if np.all(np.isnan(s)):
+        return None
+    i = int(np.nanargmin(np.abs(s)))
+    return int(candidates[i]), bary[i], float(s[i])

@@ -12,8 +12,11 @@ import numpy as np
 
 from .. import tolerances
 from ..errors import ManifoldError, as_float_array, fail_where
+from ..basic import dynamical
 from ..space import Space
-from .locate import TriangleGrid
+from .locate import TriangleGrid, nearest_hit_on_line
+from .shortest import ShortestPaths
+from .straightest import Straightest
 from .topology import Topology, polygons_to_triangles, weld_vertices
 
 
@@ -172,3 +175,122 @@ class MeshSurface(Space):
         fail_where(labels != labels[0], name,
                    "lies on a different connected component of the mesh than the first control point "
                    "(no geodesic joins them)")
+
+    # -- geodesics -----------------------------------------------------------------------------
+    @cached_property
+    def shortest_paths(self):
+        return ShortestPaths(self)
+
+    @cached_property
+    def straightest(self):
+        return Straightest(self)
+
+    def _pairs(self, function, x, y, out_shape):
+        """Apply `function(x_i, y_i)` over the broadcast batch of x (..., 4) and y (..., ·)."""
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
+        xs = np.broadcast_to(x, batch + x.shape[-1:]).reshape(-1, x.shape[-1])
+        ys = np.broadcast_to(y, batch + y.shape[-1:]).reshape(-1, y.shape[-1])
+        out = np.array([function(a, b) for a, b in zip(xs, ys)]).reshape(batch + out_shape)
+        return out
+
+    def path(self, x, y):
+        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,)."""
+        self.same_component(np.stack([x, y]), "geodesic end points")
+        return self.shortest_paths.path(x, y)
+
+    def dist(self, x, y):
+        return self._pairs(lambda a, b: self.path(a, b).length, x, y, ())
+
+    def log(self, x, y):
+        """The initial tangent of the shortest path from x to y, scaled by its length, as a 3D
+        vector in the plane of x's triangle (a vertex's cone by the polar map)."""
+        def one(a, b):
+            path = self.path(a, b)
+            start = int(path.triangles[0])
+            direction = self._into_frame(a, start, path.first_direction)
+            return direction * path.length
+        return self._pairs(one, x, y, (3,))
+
+    def _into_frame(self, point, triangle, direction):
+        """A unit direction at `point`, given in the plane of a triangle touching it, in the
+        convention of tangent vectors at `point` (its own triangle's plane)."""
+        own = int(point[0])
+        if triangle == own:
+            return direction
+        walker = self.straightest
+        corner = walker._corner_of(point)
+        if corner is not None:
+            vertex = int(self.triangles[own, corner % 3])
+            k = int(np.flatnonzero(self.triangles[triangle] == vertex)[0])
+            return walker.from_fan(point, 3 * triangle + k, direction)
+        for k in range(3):                 # the edge of `triangle` shared with `own`
+            twin = int(self.topology.twin[3 * triangle + k])
+            if twin >= 0 and twin // 3 == own:
+                return walker.hinge(3 * triangle + k, direction)
+        raise ManifoldError(f"triangle {triangle} does not touch the surface point in triangle {own}")
+
+    def exp(self, x, v):
+        """The end of the straightest geodesic from x along v (stops at the boundary)."""
+        return self._pairs(lambda a, b: self.straightest.trace(a, b).point, x, v, (4,))
+
+    def geodesic_segment(self, x, y, t):
+        """Φ_t(x, y): the point at arc-length fraction t of the shortest geodesic (Fig. 5)."""
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        t = np.asarray(t, dtype=np.float64)
+        fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
+                   "(t outside [0, 1], as Aitken's algorithm needs): use the straightest geodesic", t)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
+        ts = np.broadcast_to(t, batch).reshape(-1)
+        cache = {}
+        out = np.empty((len(ts), 4))
+        for i, (a, b, s) in enumerate(zip(xs, ys, ts)):
+            key = (a.tobytes(), b.tobytes())
+            if key not in cache:
+                cache[key] = self.path(a, b)
+            out[i] = cache[key].point_at(float(s))
+        return out.reshape(batch + (4,))
+
+    @cached_property
+    def straightest_geodesic(self):
+        """Φ_t(x, y) = exp(x, t log(x, y)) with exp the straightest geodesic (Section 3)."""
+        return dynamical(self.exp, self.log, self, "straightest", symmetric=False)
+
+    def tangent_projection_log(self, x, y):
+        """g(x, y) = y − x − ⟨y − x, n⟩ n with n the normal of x's triangle (Example 15)."""
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        d = self.positions(y) - self.positions(x)
+        n = self.normal[self.split(x)[0]]
+        return d - np.sum(d * n, axis=-1, keepdims=True) * n
+
+    def tangent_projection_exp(self, x, v):
+        """f(x, v): the surface point on the normal line through x + v nearest to x + v — the
+        local inverse of g, where the surface is a graph over x's tangent plane."""
+        x, v = np.asarray(x, dtype=np.float64), np.asarray(v, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], v.shape[:-1])
+        xs = np.broadcast_to(x, batch + (4,)).reshape(-1, 4)
+        vs = np.broadcast_to(v, batch + (3,)).reshape(-1, 3)
+        out = np.empty((len(xs), 4))
+        for i, (a, w) in enumerate(zip(xs, vs)):
+            normal = self.normal[int(a[0])]
+            foot = self.positions(a) + w
+            reach = float(np.linalg.norm(w)) + 1e-9 * self.scale
+            hit = nearest_hit_on_line(self.grid, foot, normal, reach)
+            if hit is None:
+                raise ManifoldError("tangent projection: the normal line through x + v meets the "
+                                    "surface nowhere near; the points are too far apart for this segment")
+            out[i] = np.concatenate([[hit[0]], hit[1]])
+        return out.reshape(batch + (4,))
+
+    @cached_property
+    def tangent_projection(self):
+        """The tangent-plane pair of Example 15 on the mesh: fast and approximate."""
+        return dynamical(self.tangent_projection_exp, self.tangent_projection_log, self, "tangent projection")
+
+    def random(self, rng, size=()):
+        size = (int(size),) if np.isscalar(size) else tuple(size)
+        count = int(np.prod(size, dtype=int))
+        weights = self.area / self.area.sum()
+        triangles = rng.choice(len(self.triangles), size=count, p=weights)
+        return self.surface_points(triangles, rng.dirichlet([1, 1, 1], size=count)).reshape(size + (4,))

@@ -1,0 +1,76 @@
+"""The de Casteljau engine, unchanged, on meshes: shortest, straightest and tangent projection."""
+
+import numpy as np
+import pytest
+
+import manifolds as mf
+from manifolds.mesh import MeshSurface
+from meshes import icosphere
+
+T = np.linspace(0, 1, 17)
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return MeshSurface(*icosphere(3))
+
+
+@pytest.fixture
+def controls(sphere):
+    """Four control points a fifth of the sphere's size apart, on one side of it."""
+    rng = np.random.default_rng(17)
+    centre = np.array([0.3, 0.5, 0.8])
+    positions = centre / np.linalg.norm(centre) + 0.25 * rng.normal(size=(4, 3))
+    points, _ = sphere.closest_points(positions)
+    return points
+
+
+def positions(mesh, points):
+    return mesh.positions(points)
+
+
+@pytest.mark.parametrize("variant", ["geodesic", "straightest_geodesic", "tangent_projection"])
+def test_curves_start_and_end_at_the_control_points_and_stay_on_the_surface(sphere, controls, variant):
+    phi = getattr(sphere, variant)
+    curve = mf.bezier(phi, controls, T)
+    assert curve.shape == (17, 4)
+    assert np.all(sphere.contains(curve, 1e-12))
+    assert np.abs(positions(sphere, curve[[0, -1]]) - positions(sphere, controls[[0, -1]])).max() < 1e-9
+    steps = np.linalg.norm(np.diff(positions(sphere, curve), axis=0), axis=1)
+    assert steps.max() < 0.2   # a curve, not scattered points
+
+
+def test_shortest_curve_is_symmetric_under_reversal(sphere, controls):
+    forward = mf.bezier(sphere.geodesic, controls, T)
+    backward = mf.bezier(sphere.geodesic, controls[::-1], 1 - T)
+    assert np.abs(positions(sphere, forward) - positions(sphere, backward)).max() < 1e-9
+
+
+def test_subdivision_traces_the_same_curve_closely(sphere, controls):
+    traced = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+    direct = mf.bezier(sphere.geodesic, controls, T)
+    assert np.abs(positions(sphere, traced[[0, -1]]) - positions(sphere, direct[[0, -1]])).max() < 1e-9
+    assert np.abs(positions(sphere, traced) - positions(sphere, direct)).max() < 0.02
+
+
+def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):
+    """On a fine icosphere the geodesic Bézier is close to the sphere's own (Example 15)."""
+    s2 = mf.Sphere(2)
+    on_mesh = positions(sphere, mf.bezier(sphere.geodesic, controls, T))
+    smooth = mf.bezier(s2.geodesic, s2.project(positions(sphere, controls)), T)
+    assert np.abs(on_mesh - smooth).max() < 0.02
+
+
+def test_aitken_needs_a_segment_that_extends(sphere, controls):
+    with pytest.raises(mf.ManifoldError, match="use the straightest geodesic"):
+        mf.aitken(sphere.geodesic, controls, T)
+    through = mf.aitken(sphere.straightest_geodesic, controls, np.linspace(0, 1, 4))
+    assert np.abs(positions(sphere, through) - positions(sphere, controls)).max() < 1e-9
+
+
+def test_control_points_on_different_components_are_an_error():
+    vertices, faces = icosphere(1)
+    mesh = MeshSurface(np.concatenate([vertices, vertices + 3]), np.concatenate([faces, faces + len(vertices)]))
+    controls = mesh.at_vertices(np.array([0, 1, len(vertices) + 2]))
+    with pytest.raises(mf.ManifoldError, match="different connected component"):
+        mf.bezier(mesh.geodesic, controls, T)
