@@ -395,14 +395,26 @@ class ShortestPaths:
                     break
         return best
 
-    def path(self, source, target):
-        """The shortest geodesic from surface point `source` (4,) to `target` (4,)."""
+    def path(self, source, target, near=None):
+        """The shortest geodesic from surface point `source` (4,) to `target` (4,).
+
+        `near`, a GeodesicPath between points close to these, warm-starts the search: its sleeve,
+        extended to the new end points, replaces the global graph search and the tries of other
+        routes (for curves sampled densely, where each path is close to the previous one)."""
         mesh = self.mesh
         source, target = np.asarray(source, dtype=np.float64), np.asarray(target, dtype=np.float64)
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
-        best = self._locally_shortest(self.initial_sleeve(source, target), source, target)
-        best = self._other_classes(best)
+        if near is not None:
+            old_source = np.concatenate([[near.triangles[0]], near.start[0]])
+            old_target = np.concatenate([[near.triangles[-1]], near.end[-1]])
+            head = self.initial_sleeve(source, old_source)
+            tail = self.initial_sleeve(old_target, target)
+            sleeve = _without_backtracking(head + [int(t) for t in near.triangles[1:]] + tail[1:])
+            best = self._locally_shortest(sleeve, source, target)
+        else:
+            best = self._locally_shortest(self.initial_sleeve(source, target), source, target)
+            best = self._other_classes(best)
         _, sleeve, corners, portals, path, source, target = best
         return self._pieces(sleeve, corners, portals, path, source, target)
 
@@ -436,10 +448,11 @@ class ShortestPaths:
             else:
                 stations.append(_crossing(point, path[segment + 1][0], left, right))
         stations.append(path[-1][0])
-        starts = np.array([_barycentric(corners[j], stations[j]) for j in range(len(sleeve))])
-        ends = np.array([_barycentric(corners[j], stations[j + 1]) for j in range(len(sleeve))])
+        stations = np.array(stations)
+        starts = _barycentric_many(corners, stations[:-1])
+        ends = _barycentric_many(corners, stations[1:])
         starts[0], ends[-1] = source[1:], target[1:]
-        lengths = np.array([float(np.linalg.norm(stations[j + 1] - stations[j])) for j in range(len(sleeve))])
+        lengths = np.linalg.norm(np.diff(stations, axis=0), axis=1)
         nonzero = np.flatnonzero(lengths > 0)
         k = int(nonzero[0]) if len(nonzero) else 0
         frame = mesh.vertices[mesh.triangles[sleeve[k]]]
@@ -494,18 +507,19 @@ def _crossing(a, b, left, right):
     return left + s * edge
 
 
-def _barycentric(corners, point):
-    """Barycentric coordinates of a 2D point in a 2D triangle (clipped and renormalised)."""
-    a, b, c = corners
-    matrix = np.array([[b[0] - a[0], c[0] - a[0]], [b[1] - a[1], c[1] - a[1]]])
-    det = matrix[0, 0] * matrix[1, 1] - matrix[0, 1] * matrix[1, 0]
-    if abs(det) < 1e-300:
-        return np.array([1.0, 0.0, 0.0])
-    d = point - a
-    v = (matrix[1, 1] * d[0] - matrix[0, 1] * d[1]) / det
-    w = (-matrix[1, 0] * d[0] + matrix[0, 0] * d[1]) / det
-    bary = np.clip(np.array([1.0 - v - w, v, w]), 0.0, None)
-    return bary / bary.sum()
+def _barycentric_many(corners, points):
+    """Barycentric coordinates (k, 3) of 2D points (k, 2) in 2D triangles (k, 3, 2), clipped onto
+    the triangle and renormalised."""
+    a = corners[:, 0]
+    e1, e2 = corners[:, 1] - a, corners[:, 2] - a
+    d = points - a
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    safe = np.where(np.abs(det) > 1e-300, det, 1.0)
+    v = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / safe
+    w = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / safe
+    bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, None)
+    bary = np.where((np.abs(det) > 1e-300)[:, None], bary, [1.0, 0.0, 0.0])
+    return bary / bary.sum(axis=1, keepdims=True)
 
 
 def _without_backtracking(sleeve):

@@ -81,6 +81,7 @@ class MeshSurface(Space):
                                      minlength=len(welded))
         edges = welded[self.topology.target] - welded[self.topology.origin]
         self.edge_length = np.linalg.norm(edges, axis=1)           # per half-edge
+        self.typical_edge = float(np.median(self.edge_length))
         cross = np.cross(welded[triangles[:, 1]] - welded[triangles[:, 0]],
                          welded[triangles[:, 2]] - welded[triangles[:, 0]])
         self.area = 0.5 * np.linalg.norm(cross, axis=1)
@@ -194,10 +195,11 @@ class MeshSurface(Space):
         out = np.array([function(a, b) for a, b in zip(xs, ys)]).reshape(batch + out_shape)
         return out
 
-    def path(self, x, y):
-        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,)."""
+    def path(self, x, y, near=None):
+        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,); `near`, a
+        path between nearby points, warm-starts it."""
         self.same_component(np.stack([x, y]), "geodesic end points")
-        return self.shortest_paths.path(x, y)
+        return self.shortest_paths.path(x, y, near)
 
     def dist(self, x, y):
         return self._pairs(lambda a, b: self.path(a, b).length, x, y, ())
@@ -235,22 +237,38 @@ class MeshSurface(Space):
         return self._pairs(lambda a, b: self.straightest.trace(a, b).point, x, v, (4,))
 
     def geodesic_segment(self, x, y, t):
-        """Φ_t(x, y): the point at arc-length fraction t of the shortest geodesic (Fig. 5)."""
+        """Φ_t(x, y): the point at arc-length fraction t of the shortest geodesic (Fig. 5).
+
+        The batch is walked along its leading axes with the last one held: the de Casteljau
+        engine puts the parameters there, so each path warm-starts from the previous parameter's
+        path of the same pair, unless its end points moved more than half its length."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
                    "(t outside [0, 1], as Aitken's algorithm needs): use the straightest geodesic", t)
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
-        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
-        ts = np.broadcast_to(t, batch).reshape(-1)
-        cache = {}
-        out = np.empty((len(ts), 4))
-        for i, (a, b, s) in enumerate(zip(xs, ys, ts)):
-            key = (a.tobytes(), b.tobytes())
-            if key not in cache:
-                cache[key] = self.path(a, b)
-            out[i] = cache[key].point_at(float(s))
+        columns = batch[-1] if batch else 1
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, columns, 4) for a in (x, y))
+        ts = np.broadcast_to(t, batch).reshape(-1, columns)
+        cache, previous = {}, [None] * columns
+        out = np.empty(xs.shape)
+        for row in range(xs.shape[0]):
+            for column in range(columns):
+                a, b = xs[row, column], ys[row, column]
+                key = (a.tobytes(), b.tobytes())
+                if key not in cache:
+                    cache[key] = self._warm_path(a, b, previous[column])
+                previous[column] = cache[key]
+                out[row, column] = cache[key].point_at(float(ts[row, column]))
         return out.reshape(batch + (4,))
+
+    def _warm_path(self, a, b, near):
+        if near is not None:
+            moved = max(np.linalg.norm(self.positions(a) - self.positions(np.concatenate([[near.triangles[0]], near.start[0]]))),
+                        np.linalg.norm(self.positions(b) - self.positions(np.concatenate([[near.triangles[-1]], near.end[-1]]))))
+            if moved > max(0.5 * near.length, 4.0 * self.typical_edge):
+                near = None
+        return self.path(a, b, near)
 
     @cached_property
     def straightest_geodesic(self):

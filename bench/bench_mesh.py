@@ -1,0 +1,135 @@
+"""Mesh geodesics: set-up, single shortest paths, an exp trace and 128-sample cubic curves on
+icospheres and a noisy sculpt-like sphere from 10^4 to 10^6 triangles, against potpourri3d's
+EdgeFlipGeodesicSolver on the same vertex pairs in the same run.
+
+    python bench/bench_mesh.py [--levels 5 6 8] [--skip-far-above 400000]
+
+Times are wall-clock seconds on one thread; memory is the peak of Python allocations
+(tracemalloc, which numpy reports to) during the operation.
+"""
+
+import os
+
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_name] = "1"
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+import tracemalloc  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import numpy as np  # noqa: E402
+
+import manifolds as mf  # noqa: E402
+from manifolds.mesh import MeshSurface  # noqa: E402
+
+
+def icosphere(level):
+    """Vectorised icosphere: 20 · 4^level triangles on the unit sphere."""
+    t = (1 + 5 ** 0.5) / 2
+    vertices = np.array([(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+                         (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)], float)
+    faces = np.array([(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+                      (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+                      (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)])
+    vertices /= np.linalg.norm(vertices, axis=1, keepdims=True)
+    for _ in range(level):
+        edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+        unique, inverse = np.unique(edges, axis=0, return_inverse=True)
+        middle = vertices[unique].sum(axis=1)
+        middle /= np.linalg.norm(middle, axis=1, keepdims=True)
+        ids = len(vertices) + inverse.reshape(3, -1).T           # ab, bc, ca per face
+        vertices = np.concatenate([vertices, middle])
+        a, b, c = faces.T
+        ab, bc, ca = ids.T
+        faces = np.concatenate([np.stack(x, 1) for x in ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
+    return vertices, faces
+
+
+def sculpt(vertices, seed=5):
+    """Low-frequency bumps and fine noise along the normals: a sculpt-like surface."""
+    rng = np.random.default_rng(seed)
+    height = np.zeros(len(vertices))
+    for centre in rng.normal(size=(12, 3)):
+        centre /= np.linalg.norm(centre)
+        height += 0.08 * rng.uniform(-1, 1) * np.exp(-np.sum((vertices - centre) ** 2, axis=1) / 0.05)
+    height += 0.002 * rng.normal(size=len(vertices))
+    return vertices * (1 + height)[:, None]
+
+
+def measure(function):
+    tracemalloc.start()
+    start = time.perf_counter()
+    result = function()
+    seconds = time.perf_counter() - start
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return result, seconds, peak / 2 ** 20
+
+
+def polyline_length(points):
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--levels", nargs="+", type=int, default=[5, 6, 8])
+    parser.add_argument("--skip-far-above", type=int, default=400_000,
+                        help="skip far pairs and curves on meshes with more triangles than this")
+    args = parser.parse_args(argv)
+    try:
+        import potpourri3d as pp3d
+    except ImportError:
+        pp3d = None
+    rows = []
+
+    def row(mesh_name, what, seconds, memory, ratio="", length_ratio=""):
+        rows.append((mesh_name, what, seconds, memory, ratio, length_ratio))
+        print(f"| {mesh_name} | {what} | {seconds:.3g} | {memory:.0f} | {ratio} | {length_ratio} |", flush=True)
+
+    print("| mesh | operation | seconds | peak MiB | time ÷ potpourri3d | length ÷ potpourri3d |")
+    print("|---|---|---:|---:|---:|---:|")
+    for level in args.levels:
+        base_vertices, faces = icosphere(level)
+        for kind, vertices in (("icosphere", base_vertices), ("sculpt", sculpt(base_vertices))):
+            name = f"{kind} {len(faces):,} tris"
+            mesh, seconds, memory = measure(lambda: MeshSurface(vertices, triangles=faces))
+            _, more, memory2 = measure(lambda: (mesh.shortest_paths, mesh.grid))
+            reference = None
+            if pp3d is not None:
+                reference, ref_seconds, _ = measure(lambda: pp3d.EdgeFlipGeodesicSolver(vertices, faces))
+            ratio = f"{(seconds + more) / ref_seconds:.2f}" if reference is not None else ""
+            row(name, "set-up", seconds + more, max(memory, memory2), ratio)
+            rng = np.random.default_rng(level)
+            start_vertex = int(rng.integers(len(vertices)))
+            offsets = np.linalg.norm(vertices - vertices[start_vertex], axis=1)
+            near_vertex = int(np.argmin(np.abs(offsets - 0.2)))   # a tenth of the size (2)
+            far_vertex = int(np.argmax(offsets))
+            pairs = [("near", near_vertex)]
+            if len(faces) <= args.skip_far_above:
+                pairs.append(("far", far_vertex))
+            for label, end_vertex in pairs:
+                ends = mesh.at_vertices(np.array([start_vertex, end_vertex]))
+                path, seconds, memory = measure(lambda: mesh.path(ends[0], ends[1]))
+                ratio = length_ratio = ""
+                if reference is not None:
+                    ref_path, ref_seconds, _ = measure(lambda: reference.find_geodesic_path(start_vertex, end_vertex))
+                    ratio = f"{seconds / ref_seconds:.1f}"
+                    length_ratio = f"{path.length / polyline_length(ref_path):.6f}"
+                row(name, f"shortest path, {label} pair", seconds, memory, ratio, length_ratio)
+            start = mesh.at_vertices(np.array([start_vertex]))[0]
+            tangent = mesh.log(start, mesh.at_vertices(np.array([near_vertex]))[0])
+            _, seconds, memory = measure(lambda: mesh.exp(start, tangent))
+            row(name, "exp trace (length 0.2)", seconds, memory)
+            around = vertices[start_vertex] + 0.2 * rng.normal(size=(4, 3))
+            controls, _ = mesh.closest_points(around)
+            t = np.linspace(0, 1, 128)
+            _, seconds, memory = measure(lambda: mf.bezier(mesh.geodesic, controls, t))
+            row(name, "cubic, 128 samples, direct", seconds, memory)
+            _, seconds, memory = measure(lambda: mf.trace_by_subdivision(mesh.geodesic, controls, 7))
+            row(name, "cubic, 129 points, subdivision", seconds, memory)
+
+
+if __name__ == "__main__":
+    main()
