@@ -36,6 +36,13 @@ class GeodesicPath:
     def length(self):
         return float(self.lengths.sum())
 
+    def points(self):
+        """The path as a polyline of surface points (k + 1, 4): where it enters each triangle,
+        then its end."""
+        starts = np.concatenate([self.triangles[:, None].astype(float), self.start], axis=1)
+        last = np.concatenate([[float(self.triangles[-1])], self.end[-1]])
+        return np.concatenate([starts, last[None]], axis=0)
+
     def point_at(self, fraction):
         """The surface point (4,) at arc-length `fraction` ∈ [0, 1] of the path."""
         cumulative = np.cumsum(self.lengths)
@@ -514,11 +521,21 @@ def _barycentric_many(corners, points):
     e1, e2 = corners[:, 1] - a, corners[:, 2] - a
     d = points - a
     det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    safe = np.where(np.abs(det) > 1e-300, det, 1.0)
+    safe = np.where(det != 0, det, 1.0)
     v = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / safe
     w = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / safe
     bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, None)
-    bary = np.where((np.abs(det) > 1e-300)[:, None], bary, [1.0, 0.0, 0.0])
+    scale = np.maximum(np.sum(e1 * e1, axis=1), np.sum(e2 * e2, axis=1))
+    flat = ~(np.abs(det) > 1e-14 * scale)
+    for k in np.flatnonzero(flat):
+        # a zero-area triangle is a segment: place the point between its two farthest corners
+        pairs = [(0, 1), (1, 2), (2, 0)]
+        i, j = max(pairs, key=lambda ij: float(np.sum((corners[k, ij[1]] - corners[k, ij[0]]) ** 2)))
+        span = corners[k, j] - corners[k, i]
+        length2 = float(span @ span)
+        t = 0.0 if length2 == 0 else min(max(float((points[k] - corners[k, i]) @ span) / length2, 0.0), 1.0)
+        bary[k] = 0.0
+        bary[k, i], bary[k, j] = 1.0 - t, t
     return bary / bary.sum(axis=1, keepdims=True)
 
 

@@ -177,3 +177,20 @@ def test_lengths_agree_with_exact_mmp_geodesics(name, build, pairs, required):
     errors = np.array(errors)
     assert errors.min() > -1e-9
     assert np.mean(np.abs(errors) <= 1e-6) >= required
+
+
+def test_paths_cross_zero_area_faces_and_return_a_surface_polyline():
+    """A flat plate with a vertex on the middle of an edge (a zero-area triangle between them):
+    the straight path across it is unchanged, finite, and its polyline lies on the surface."""
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 0]], dtype=float)
+    # the lower triangle is split at vertex 4 on the diagonal; (0, 4, 2) fills the T-junction
+    triangles = [(0, 1, 4), (1, 2, 4), (0, 4, 2), (0, 2, 3)]
+    mesh = MeshSurface(vertices, triangles)
+    assert mesh.area.min() == 0
+    (a, b), _ = mesh.closest_points([[1.7, 0.2, 0], [0.2, 1.5, 0]])
+    path = ShortestPaths(mesh).path(a, b)
+    assert path.length == pytest.approx(math.hypot(1.5, 1.3), rel=1e-12)
+    check_pieces(mesh, path)
+    polyline = mesh.positions(path.points())
+    assert np.all(np.isfinite(polyline)) and np.abs(polyline[:, 2]).max() == 0
+    assert np.abs(polyline[0] - [1.7, 0.2, 0]).max() < 1e-15 and np.abs(polyline[-1] - [0.2, 1.5, 0]).max() < 1e-15
