@@ -121,19 +121,20 @@ class ShortestPaths:
         distance = np.linalg.norm(positions - self.mesh.positions(point), axis=1)
         return nodes.tolist(), positions, distance.tolist(), triangle
 
-    def _graph_path(self, source, target):
+    def _graph_path(self, source, target, blocked=None):
         """A* over vertices and Steiner points on edges (segments inside single triangles), from
-        the source to the target. Returns the node list and, per step, a triangle holding it."""
+        the source to the target, not crossing the triangles in `blocked` (a boolean mask).
+        Returns the node list and, per step, a triangle holding it."""
         if self._best is None:
             self._best = np.full(self.vertex_count + self.steiner * len(self.edge_half), math.inf)
         best = self._best
         touched = []
         try:
-            return self._search(source, target, best, touched)
+            return self._search(source, target, best, touched, blocked)
         finally:
             best[touched] = math.inf
 
-    def _search(self, source, target, best, touched):
+    def _search(self, source, target, best, touched, blocked):
         t_pos = self.mesh.positions(target)
         finish_nodes, _, finish_cost, _ = self._ends(target)
         finish = dict(zip(finish_nodes, finish_cost))
@@ -156,6 +157,10 @@ class ShortestPaths:
             if u in finish and cost + finish[u] < answer_cost:
                 answer, answer_cost = u, cost + finish[u]
             triangles = self._node_triangles(u)
+            if blocked is not None:
+                triangles = [t for t in triangles if not blocked[t]]
+                if not triangles:
+                    continue
             candidates = self.triangle_nodes[triangles].reshape(-1)
             positions = self._triangle_node_positions(triangles).reshape(-1, 3)
             new = cost + np.sqrt(np.sum((positions - where[u]) ** 2, axis=1))
@@ -213,13 +218,13 @@ class ShortestPaths:
         k = int(np.flatnonzero(corners == vertex)[0])
         return 3 * triangle + k
 
-    def initial_sleeve(self, source, target):
+    def initial_sleeve(self, source, target, blocked=None):
         """Triangles along the A* graph path: consecutive steps share an edge point (their
         triangles are neighbours) or a vertex (joined by the narrower fan around it)."""
         s_tri, t_tri = int(source[0]), int(target[0])
         if s_tri == t_tri:
             return [s_tri]
-        nodes, steps = self._graph_path(source, target)
+        nodes, steps = self._graph_path(source, target, blocked)
         sleeve = [s_tri]
         for node, triangle in zip(nodes, steps + [t_tri]):
             if triangle == sleeve[-1]:
@@ -420,10 +425,27 @@ class ShortestPaths:
             sleeve = _without_backtracking(head + [int(t) for t in near.triangles[1:]] + tail[1:])
             best = self._locally_shortest(sleeve, source, target)
         else:
-            best = self._locally_shortest(self.initial_sleeve(source, target), source, target)
-            best = self._other_classes(best)
+            best = self._other_classes(self._locally_shortest(self.initial_sleeve(source, target), source, target))
+            best = self._other_route(best, source, target)
         _, sleeve, corners, portals, path, source, target = best
         return self._pieces(sleeve, corners, portals, path, source, target)
+
+    def _other_route(self, best, source, target):
+        """The best path found by a second graph search that may not use the middle of the first
+        path's sleeve: routes on the other side of a hole, handle or bump, which the first
+        search can miss when their lengths nearly tie."""
+        sleeve = best[1]
+        if len(sleeve) < 8:
+            return best
+        blocked = np.zeros(len(self.mesh.triangles), dtype=bool)
+        margin = len(sleeve) // 4
+        blocked[sleeve[margin:len(sleeve) - margin]] = True
+        try:
+            detour = self.initial_sleeve(source, target, blocked)
+        except ManifoldError:
+            return best      # no way round
+        other = self._other_classes(self._locally_shortest(detour, source, target))
+        return other if other[0] < best[0] * (1 - 1e-12) else best
 
     def _trim_ends(self, sleeve, source, target):
         """Start in the last sleeve triangle that still contains the source point (it may sit on a

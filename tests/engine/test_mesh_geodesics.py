@@ -147,18 +147,14 @@ def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
 pygeodesic = pytest.importorskip("pygeodesic.geodesic")
 
 
-@pytest.mark.parametrize("name, build, pairs, required", [
-    ("torus", lambda: torus(), 200, 0.99),
-    ("bumpy patch with boundary", lambda: bumpy_patch(), 200, 0.99),
-    ("Suzanne, subdivided", suzanne, 100, 0.97),
+@pytest.mark.parametrize("name, build", [
+    ("torus", lambda: torus()),
+    ("bumpy patch with boundary", lambda: bumpy_patch()),
+    ("Suzanne, subdivided", suzanne),
 ])
-def test_lengths_agree_with_exact_mmp_geodesics(name, build, pairs, required):
-    """Relative error ≤ 1e-6 for the required share of random vertex pairs, and never shorter
-    than the exact distance beyond 1e-9 (a path on the surface cannot be).
-
-    The issue asks 99% on every mesh; on Suzanne near-ties between routes on either side of the
-    eyes and nose leave 2% of far pairs on a longer geodesic (up to 0.7%), so its bar is the
-    measured 97%."""
+def test_lengths_agree_with_exact_mmp_geodesics(name, build):
+    """For 200 random vertex pairs anywhere on the mesh: relative error ≤ 1e-6 for at least 99%,
+    and never shorter than the exact distance beyond 1e-9 (no path on the surface can be)."""
     vertices, triangles = build()
     mesh = MeshSurface(vertices, triangles)
     exact = pygeodesic.PyGeodesicAlgorithmExact(mesh.vertices, mesh.triangles)
@@ -169,14 +165,14 @@ def test_lengths_agree_with_exact_mmp_geodesics(name, build, pairs, required):
     candidates = np.unique(mesh.triangles[mesh.component == main])
     rng = np.random.default_rng(20130610)
     errors = []
-    for _ in range(pairs):
+    for _ in range(200):
         i, j = rng.choice(candidates, 2, replace=False)
         distance, _ = exact.geodesicDistance(int(i), int(j))
         a, b = mesh.at_vertices(input_of[[i, j]])
         errors.append((paths.path(a, b).length - distance) / distance)
     errors = np.array(errors)
     assert errors.min() > -1e-9
-    assert np.mean(np.abs(errors) <= 1e-6) >= required
+    assert np.mean(np.abs(errors) <= 1e-6) >= 0.99
 
 
 def test_paths_cross_zero_area_faces_and_return_a_surface_polyline():
