@@ -144,8 +144,8 @@ class Topology:
         nxt = self.rotate(corners)
         linked = nxt >= 0
         labels = connected_labels(len(corners), corners[linked], nxt[linked])
-        fans = np.unique(np.stack([self.origin, labels], axis=1), axis=0)[:, 0]
-        fan_count = np.bincount(fans, minlength=self.vertex_count)
+        # each fan of corners has one root (its smallest corner): count the roots per vertex
+        fan_count = np.bincount(self.origin[labels == corners], minlength=self.vertex_count)
         if np.any(fan_count > 1):
             v = int(np.argmax(fan_count > 1))
             faces = sorted({self._face(c) for c in corners[self.origin == v]})
