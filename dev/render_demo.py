@@ -1,5 +1,6 @@
-"""Render the demo figures headlessly: a Bézier curve on S² with its control polygon, and a
-Bézier curve of diffusion tensors in SPD(3) drawn as ellipsoids (Fig. 3 of the paper).
+"""Render the demo figures headlessly: a Bézier curve on S² with its control polygon, a Bézier
+curve of diffusion tensors in SPD(3) drawn as ellipsoids (Fig. 3 of the paper), and a canal and a
+ruled surface (Examples 20 and 21).
 
     python dev/render_demo.py [--output out] [--resolution 960 640]
 """
@@ -136,13 +137,27 @@ def spd_figure(path, resolution, samples=9):
     return render(path, resolution)
 
 
+def surfaces_figure(path, resolution):
+    """A canal surface (Example 20) and a ruled surface (Example 21) from the default points."""
+    sandbox.fresh_scene()
+    bpy.ops.mbezier.add_surface(kind='CANAL', samples=96, sides=48, radius=0.28)
+    set_material(bpy.context.active_object, material("Canal", (0.35, 0.62, 0.45)))
+    bpy.ops.mbezier.add_surface(kind='RULED', samples=96, sides=2, s_min=-0.6, s_max=0.6)
+    ruled = bpy.context.active_object
+    ruled.location = (0.0, 0.0, -2.0)
+    set_material(ruled, material("Ruled", (0.85, 0.55, 0.25)))
+    look_from((4.6, -5.6, 2.4), target=(1.6, 0.0, -0.8), lens=38)
+    return render(path, resolution)
+
+
 def render_demo(output_dir, resolution=(960, 640)):
     """Render every demo figure into `output_dir`; returns the PNG paths."""
     os.makedirs(output_dir, exist_ok=True)
     if sandbox.MODULE not in bpy.context.preferences.addons:
         sandbox.enable()
     return [sphere_figure(os.path.join(output_dir, "sphere_bezier.png"), resolution),
-            spd_figure(os.path.join(output_dir, "spd_ellipsoids.png"), resolution)]
+            spd_figure(os.path.join(output_dir, "spd_ellipsoids.png"), resolution),
+            surfaces_figure(os.path.join(output_dir, "surfaces.png"), resolution)]
 
 
 def main(argv=None):

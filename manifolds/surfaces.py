@@ -125,6 +125,18 @@ def developability(controls, samples=256, phi=None):
     return float(np.max(np.abs(np.einsum("ij,ij->i", m_t, np.cross(v, v_t)))))
 
 
+def tangent_developability(points, samples=256, phi=None, step=1e-4):
+    """The read-out of developability() for the tangent developable of `points` (k, 3): it is a
+    developable surface, so this measures only the discretisation (near 0)."""
+    phi = Euclidean(3).geodesic if phi is None else phi
+    t = np.linspace(step, 1.0 - step, int(samples))
+    m_t = _velocity(phi, points, t)
+    v = _unit(m_t, "curve velocity")
+    v_t = (_unit(_velocity(phi, points, t + step), "curve velocity")
+           - _unit(_velocity(phi, points, t - step), "curve velocity")) / (2 * step)
+    return float(np.max(np.abs(np.einsum("ij,ij->i", m_t, np.cross(v, v_t)))))
+
+
 def ruled_gaussian_curvature(m_t, v, v_t, s):
     """Gaussian curvature of m(t) + s v(t) (unit v) at ruling parameter s, from the first
     derivatives: K = −det(m′, v, v′)² / (EG − F²)²."""
@@ -142,6 +154,11 @@ def grid_faces(rows, columns, closed_columns=False):
     r, c = r.ravel(), c.ravel()
     c1 = (c + 1) % columns
     return np.stack([r * columns + c, r * columns + c1, (r + 1) * columns + c1, (r + 1) * columns + c], axis=1)
+
+
+def tube_caps(rows, columns):
+    """The two end faces of a closed tube grid, as vertex index arrays facing outwards."""
+    return np.arange(columns)[::-1], (rows - 1) * columns + np.arange(columns)
 
 
 def grid_uvs(rows, columns, closed_columns=False):

@@ -7,7 +7,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import manifolds
-from .curve_data import addon_preferences, new_curve_object, object_locations, read_vectors, write_polyline, write_vectors
+from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, write_polyline, write_vectors
 
 SPHERE = manifolds.Sphere(2)
 

@@ -15,6 +15,11 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
+        layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
+        layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
+        layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
+        if context.active_object is not None and context.active_object.type == 'MESH':
+            return
         obj = context.active_object
         if obj is None or obj.type != 'CURVE' or obj.manifold_bezier.kind == 'NONE':
             layout.label(text="Select a Manifold Bézier curve to edit it")
@@ -46,5 +51,37 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
         self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
 
 
-classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls)
+class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
+    bl_label = "Surface"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'MESH' and obj.manifold_bezier_surface.kind != 'NONE'
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_surface
+        layout.prop(settings, "kind")
+        layout.prop(settings, "samples")
+        layout.prop(settings, "sides")
+        if settings.kind == 'CANAL':
+            layout.prop(settings, "radius")
+            layout.prop(settings, "caps")
+            layout.prop(settings, "use_directions")
+        else:
+            layout.prop(settings, "s_min")
+            layout.prop(settings, "s_max")
+            row = layout.row()
+            row.enabled = False
+            row.prop(settings, "developability")
+        followed = sum(c.source is not None for c in settings.controls)
+        layout.label(text=f"{len(settings.controls)} control points, {followed} following empties")
+        if settings.status:
+            layout.label(text=settings.status, icon='ERROR')
+
+
+classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface)
 register, unregister = bpy.utils.register_classes_factory(classes)

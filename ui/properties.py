@@ -4,6 +4,7 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
+from ..operators import surfaces
 from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, rebuild
 
 
@@ -33,15 +34,51 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
 
 
-classes = (MBEZIER_PG_control_point, MBEZIER_PG_curve)
+def _rebuild_surface(self, context):
+    obj = self.id_data
+    if obj.manifold_bezier_surface.kind != 'NONE' and not obj.manifold_bezier_surface.building:
+        surfaces.rebuild(obj)
+
+
+class MBEZIER_PG_surface_control(bpy.types.PropertyGroup):
+    co: FloatVectorProperty(name="Position", size=3, subtype='TRANSLATION', update=_rebuild_surface)
+    direction: FloatVectorProperty(name="Direction", size=3, subtype='XYZ', default=(0.0, 0.0, 1.0),
+                                   update=_rebuild_surface,
+                                   description="Ruling direction, or canal circle normal")
+    scale: FloatProperty(name="Scale", default=1.0, min=1e-6, update=_rebuild_surface,
+                         description="Canal radius factor")
+    source: PointerProperty(name="Source", type=bpy.types.Object,
+                            description="Empty this control point follows (position, Z axis, scale)")
+
+
+class MBEZIER_PG_surface(bpy.types.PropertyGroup):
+    kind: EnumProperty(name="Kind", items=(('NONE', "None", "Not a Manifold Bézier surface"),)
+                       + surfaces.KIND_ITEMS, default='NONE')
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild_surface)
+    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096, update=_rebuild_surface)
+    radius: FloatProperty(name="Radius", default=0.3, min=1e-6, subtype='DISTANCE', update=_rebuild_surface)
+    caps: BoolProperty(name="End Caps", default=True, update=_rebuild_surface)
+    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE', update=_rebuild_surface)
+    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE', update=_rebuild_surface)
+    use_directions: BoolProperty(name="Use Empty Orientation", default=False, update=_rebuild_surface)
+    controls: CollectionProperty(type=MBEZIER_PG_surface_control)
+    developability: FloatProperty(name="Developability",
+                                  description="Largest |det(m′, v, v′)| along the surface: 0 when developable")
+    status: StringProperty(name="Status", description="Why the last update failed (empty when it worked)")
+    building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
+
+
+classes = (MBEZIER_PG_control_point, MBEZIER_PG_curve, MBEZIER_PG_surface_control, MBEZIER_PG_surface)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 
 
 def register():
     _register_classes()
     bpy.types.Object.manifold_bezier = PointerProperty(type=MBEZIER_PG_curve)
+    bpy.types.Object.manifold_bezier_surface = PointerProperty(type=MBEZIER_PG_surface)
 
 
 def unregister():
+    del bpy.types.Object.manifold_bezier_surface
     del bpy.types.Object.manifold_bezier
     _unregister_classes()

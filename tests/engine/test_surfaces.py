@@ -84,6 +84,7 @@ def test_developability_read_out(rng):
     assert surfaces.developability(parallel) < 1e-9
     turning = surfaces.RULED.join([m, mf.Sphere(2).random(rng, 4)])
     assert surfaces.developability(turning) > 1e-2
+    assert surfaces.tangent_developability(m) < 1e-5
 
 
 def test_euclidean_ruled_surface_is_the_classical_bezier_one(rng):

@@ -65,3 +65,46 @@ def remove_object(obj):
     bpy.data.objects.remove(obj)
     if data is not None and data.users == 0:
         bpy.data.curves.remove(data)
+
+
+def write_polygons(mesh, vertices, polygons, uvs=None, smooth=True):
+    """Replace a Mesh datablock's geometry: vertices (V, 3), polygons as a list of index arrays
+    (quads and n-gons mixed), optional per-corner UVs in the same order (sum of sizes, 2)."""
+    vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    sizes = np.array([len(p) for p in polygons], dtype=np.int64)
+    corners = np.concatenate([np.asarray(p, dtype=np.int64) for p in polygons])
+    mesh.clear_geometry()
+    mesh.vertices.add(len(vertices))
+    mesh.vertices.foreach_set("co", vertices.ravel())
+    mesh.loops.add(len(corners))
+    mesh.loops.foreach_set("vertex_index", corners)
+    mesh.polygons.add(len(sizes))
+    mesh.polygons.foreach_set("loop_start", np.concatenate([[0], np.cumsum(sizes)[:-1]]))
+    mesh.polygons.foreach_set("loop_total", sizes)
+    mesh.update(calc_edges=True)
+    if uvs is not None:
+        layer = mesh.uv_layers.new(name="UVMap") if not mesh.uv_layers else mesh.uv_layers[0]
+        layer.data.foreach_set("uv", np.asarray(uvs, dtype=np.float64).ravel())
+    mesh.polygons.foreach_set("use_smooth", np.full(len(sizes), smooth))
+    mesh.update()
+
+
+def new_mesh_object(context, name):
+    """A new mesh object linked to the active collection, selected and active."""
+    obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+    context.collection.objects.link(obj)
+    for other in context.selected_objects:
+        other.select_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+    return obj
+
+
+def object_axes(objects, axis=2):
+    """The world-space direction of one local axis (default Z) of each object, (k, 3)."""
+    return np.array([obj.matrix_world.col[axis].xyz[:] for obj in objects], dtype=np.float64).reshape(-1, 3)
+
+
+def object_scales(objects):
+    """The largest world-space scale factor of each object, (k,)."""
+    return np.array([max(obj.matrix_world.to_scale()) for obj in objects], dtype=np.float64)

@@ -1,0 +1,170 @@
+"""Canal, ruled and tangent developable surfaces (Examples 20 and 21) as mesh objects."""
+
+import bpy
+import numpy as np
+from bpy.app.handlers import persistent
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+from .. import manifolds
+from ..manifolds import surfaces
+from .blender_io import (new_mesh_object, object_axes, object_locations,
+                         object_scales, read_vectors, write_polygons)
+
+KIND_ITEMS = (
+    ('CANAL', "Canal Surface",
+     "Circles of interpolated centre, radius and plane normal on R³ × R+ × S² (Example 20)"),
+    ('RULED', "Ruled Surface",
+     "Lines through interpolated points along interpolated directions on R³ × S² (Example 21)"),
+    ('DEVELOPABLE', "Tangent Developable", "Lines along the tangents of a Bézier curve in R³"),
+)
+
+DEFAULT_SPINE = ((0.0, 0.0, 0.0), (1.0, 0.6, 0.4), (2.2, -0.5, 0.7), (3.2, 0.1, 0.2))
+DEFAULT_DIRECTIONS = ((0.0, 0.0, 1.0), (0.0, 1.0, 0.6), (0.6, 0.8, -0.6), (0.0, 0.2, 1.0))
+DEFAULT_SCALES = (0.6, 1.9, 0.7, 1.4)
+
+
+def build(kind, centres, scales, directions, radius, samples, sides, caps, s_min, s_max,
+          use_directions):
+    """Vertices, polygons, per-corner UVs and the developability read-out of a surface."""
+    if kind == 'CANAL':
+        if sides < 3:
+            raise manifolds.ManifoldError(f"sides: a canal surface needs at least 3 sides, got {sides}")
+        normals = directions if use_directions else None
+        controls = surfaces.canal_controls(centres, radius * scales, normals)
+        grid, _, _ = surfaces.canal_surface(controls, samples, sides)
+        closed, readout = True, 0.0
+    elif kind == 'RULED':
+        controls = surfaces.RULED.join([manifolds.Euclidean(3).check(centres, "centres"),
+                                        manifolds.Sphere(2).from_directions(directions)])
+        grid, _ = surfaces.ruled_surface(controls, samples, (s_min, s_max), sides)
+        closed, readout = False, surfaces.developability(controls)
+    else:
+        grid, _ = surfaces.tangent_developable(centres, samples, (s_min, s_max), sides)
+        closed, readout = False, surfaces.tangent_developability(centres)
+    rows, columns = grid.shape[:2]
+    faces = surfaces.grid_faces(rows, columns, closed)
+    uvs = surfaces.grid_uvs(rows, columns, closed).reshape(-1, 2)
+    polygons = list(faces)
+    if closed and caps:
+        start, end = surfaces.tube_caps(rows, columns)
+        polygons += [start, end]
+        # cap corners take the UV centre: the caps are flat discs, left unwrapped
+        uvs = np.concatenate([uvs, np.full((2 * columns, 2), 0.5)])
+    return grid.reshape(-1, 3), polygons, uvs, readout
+
+
+def _sources(settings):
+    return [c.source for c in settings.controls]
+
+
+def gather(settings):
+    """Control data from the settings, taken from the source empties where they still exist."""
+    centres = read_vectors(settings.controls, "co")
+    directions = read_vectors(settings.controls, "direction")
+    scales = np.array([c.scale for c in settings.controls], dtype=np.float64)
+    for i, source in enumerate(_sources(settings)):
+        if source is not None:
+            centres[i] = source.matrix_world.translation[:]
+            directions[i] = source.matrix_world.col[2].xyz[:]
+            scales[i] = max(source.matrix_world.to_scale())
+    return centres, scales, directions
+
+
+def rebuild(obj):
+    """Re-evaluate a surface object from its stored settings; returns an error text (kept in
+    settings.status) or "" on success. The last good surface stays on failure."""
+    settings = obj.manifold_bezier_surface
+    centres, scales, directions = gather(settings)
+    try:
+        vertices, polygons, uvs, readout = build(
+            settings.kind, centres, scales, directions, settings.radius, settings.samples,
+            settings.sides, settings.caps, settings.s_min, settings.s_max, settings.use_directions)
+    except manifolds.ManifoldError as error:
+        settings.status = str(error)
+        return settings.status
+    write_polygons(obj.data, vertices, polygons, uvs)
+    settings.developability = readout
+    settings.status = ""
+    return ""
+
+
+class MBEZIER_OT_add_surface(bpy.types.Operator):
+    """Add a canal, ruled or tangent developable surface from the selected empties (sorted by
+    name: their positions, Z axes and scales), or from default control points"""
+    bl_idname = "mbezier.add_surface"
+    bl_label = "Manifold Bézier Surface"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    kind: EnumProperty(name="Kind", items=KIND_ITEMS, default='CANAL')
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000,
+                         description="Cross-sections along the curve")
+    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096,
+                       description="Vertices around each circle (canal) or along each ruling")
+    radius: FloatProperty(name="Radius", default=0.3, min=1e-6, subtype='DISTANCE',
+                          description="Canal radius, times each empty's scale")
+    caps: BoolProperty(name="End Caps", default=True)
+    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE')
+    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE')
+    use_directions: BoolProperty(name="Use Empty Orientation", default=False,
+                                 description="Canal circle normals from the empties' Z axes instead of "
+                                             "the spine's direction")
+    use_empties: BoolProperty(name="From Selected Empties", default=True)
+
+    def execute(self, context):
+        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
+        if not self.use_empties or not empties:
+            empties = []
+            centres, scales = np.array(DEFAULT_SPINE), np.array(DEFAULT_SCALES)
+            directions = np.array(DEFAULT_DIRECTIONS)
+        elif len(empties) < 2:
+            self.report({'ERROR'}, "select at least two empties (or none, for the default points)")
+            return {'CANCELLED'}
+        else:
+            centres, scales, directions = object_locations(empties), object_scales(empties), object_axes(empties)
+        try:
+            built = build(self.kind, centres, scales, directions, self.radius, self.samples, self.sides,
+                          self.caps, self.s_min, self.s_max, self.use_directions)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        name = {'CANAL': "Canal Surface", 'RULED': "Ruled Surface", 'DEVELOPABLE': "Developable"}[self.kind]
+        obj = new_mesh_object(context, name)
+        settings = obj.manifold_bezier_surface
+        settings.building = True
+        try:
+            for option in ("kind", "samples", "sides", "radius", "caps", "s_min", "s_max", "use_directions"):
+                setattr(settings, option, getattr(self, option))
+            for i in range(len(centres)):
+                control = settings.controls.add()
+                control.co, control.direction, control.scale = centres[i], directions[i], scales[i]
+                control.source = empties[i] if empties else None
+        finally:
+            settings.building = False
+        vertices, polygons, uvs, readout = built
+        write_polygons(obj.data, vertices, polygons, uvs)
+        settings.developability = readout
+        return {'FINISHED'}
+
+
+@persistent
+def follow_sources(scene, depsgraph):
+    """Rebuild the surfaces whose source empties moved (a depsgraph_update_post handler)."""
+    moved = {update.id.original for update in depsgraph.updates
+             if update.is_updated_transform and isinstance(update.id, bpy.types.Object)}
+    if not moved:
+        return
+    for obj in scene.objects:
+        settings = getattr(obj, "manifold_bezier_surface", None)
+        if settings is None or settings.kind == 'NONE' or settings.building:
+            continue
+        if any(source is not None and source in moved for source in _sources(settings)):
+            rebuild(obj)
+
+
+def draw_add_menu(menu, context):
+    for kind, label, _ in KIND_ITEMS:
+        menu.layout.operator(MBEZIER_OT_add_surface.bl_idname, text=label, icon='MESH_CYLINDER').kind = kind
+
+
+classes = (MBEZIER_OT_add_surface,)
+

@@ -1,0 +1,113 @@
+"""Canal, ruled and developable surface objects inside Blender."""
+
+import numpy as np
+import pytest
+
+import bpy
+import manifolds as mf
+from manifolds import surfaces
+
+
+def add_surface(**options):
+    before = set(bpy.data.objects)
+    assert bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, **options) == {'FINISHED'}
+    (obj,) = set(bpy.data.objects) - before
+    return obj
+
+
+def vertices_of(obj):
+    flat = np.empty(len(obj.data.vertices) * 3)
+    obj.data.vertices.foreach_get("co", flat)
+    return flat.reshape(-1, 3)
+
+
+def add_empties(positions, scales=None):
+    empties = []
+    for i, position in enumerate(positions):
+        empty = bpy.data.objects.new(f"Control.{i:03d}", None)
+        empty.location = position
+        if scales is not None:
+            empty.scale = (scales[i],) * 3
+        bpy.context.collection.objects.link(empty)
+        empty.select_set(True)
+        empties.append(empty)
+    bpy.context.view_layer.update()
+    return empties
+
+
+def test_canal_surface_from_default_points(scene):
+    obj = add_surface(kind='CANAL', samples=20, sides=12, radius=0.25)
+    mesh = obj.data
+    assert len(mesh.vertices) == 20 * 12
+    assert len(mesh.polygons) == 19 * 12 + 2          # quads and two caps
+    assert mesh.uv_layers and all(p.use_smooth for p in mesh.polygons)
+    settings = obj.manifold_bezier_surface
+    centres = np.array([c.co[:] for c in settings.controls])
+    scales = np.array([c.scale for c in settings.controls])
+    expected, _, _ = surfaces.canal_surface(surfaces.canal_controls(centres, 0.25 * scales), 20, 12)
+    assert np.abs(vertices_of(obj) - expected.reshape(-1, 3)).max() < 1e-5
+
+
+def test_surface_follows_its_empties(scene):
+    empties = add_empties([(0, 0, 0), (1, 1, 0), (2, 0, 1)], scales=[1.0, 2.0, 1.0])
+    obj = add_surface(kind='CANAL', samples=10, sides=8, radius=0.2, caps=False)
+    before = vertices_of(obj).copy()
+    empties[1].location = (1, 3, 0)
+    bpy.context.view_layer.update()
+    after = vertices_of(obj)
+    assert np.abs(after - before).max() > 0.5
+    controls = surfaces.canal_controls([(0, 0, 0), (1, 3, 0), (2, 0, 1)], 0.2 * np.array([1.0, 2.0, 1.0]))
+    expected, _, _ = surfaces.canal_surface(controls, 10, 8)
+    assert np.abs(after - expected.reshape(-1, 3)).max() < 1e-5
+
+
+def test_ruled_and_developable_surfaces_report_developability(scene):
+    ruled = add_surface(kind='RULED', samples=16, sides=3)
+    assert len(ruled.data.vertices) == 16 * 3 and ruled.manifold_bezier_surface.developability > 1e-3
+    developable = add_surface(kind='DEVELOPABLE', samples=16, sides=2, s_min=0.0, s_max=0.5)
+    assert developable.manifold_bezier_surface.developability < 1e-5
+
+
+def test_settings_rebuild_and_bad_values_keep_the_last_surface(scene):
+    obj = add_surface(kind='CANAL', samples=10, sides=6)
+    obj.manifold_bezier_surface.sides = 9
+    assert len(obj.data.vertices) == 10 * 9
+    good = vertices_of(obj).copy()
+    obj.manifold_bezier_surface.controls[1].co = obj.manifold_bezier_surface.controls[0].co
+    obj.manifold_bezier_surface.controls[2].co = obj.manifold_bezier_surface.controls[0].co
+    obj.manifold_bezier_surface.controls[3].co = obj.manifold_bezier_surface.controls[0].co
+    assert "repeated spine points" in obj.manifold_bezier_surface.status
+    assert np.array_equal(vertices_of(obj), good)
+
+
+def test_errors_leave_the_scene_unchanged(scene):
+    add_empties([(0, 0, 0)])
+    with pytest.raises(RuntimeError, match="select at least two empties"):
+        bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL')
+    bpy.ops.object.select_all(action='DESELECT')
+    add_empties([(0, 0, 0), (1, 0, 0)], scales=[1.0, 0.0])
+    with pytest.raises(RuntimeError, match="radii > 0"):
+        bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL')
+    assert len(bpy.data.meshes) == 0
+
+
+def test_undo_redo_and_save_reload(scene, undo, tmp_path):
+    name = add_surface(kind='RULED', samples=8, sides=2).name
+    with undo():
+        bpy.ops.ed.undo()
+        assert name not in bpy.data.objects
+        bpy.ops.ed.redo()
+    assert name in bpy.data.objects
+    path = str(tmp_path / "surface.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    settings = bpy.data.objects[name].manifold_bezier_surface
+    assert settings.kind == 'RULED' and settings.samples == 8 and len(settings.controls) == 4
+    settings.samples = 5
+    assert len(bpy.data.objects[name].data.vertices) == 5 * 2
+
+
+def test_surfaces_are_in_the_add_mesh_menu(addon):
+    from bl_ext.user_default.manifold_bezier.operators import surfaces as surface_ops
+    assert surface_ops.draw_add_menu in bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()
+    assert surface_ops.follow_sources in bpy.app.handlers.depsgraph_update_post
