@@ -10,7 +10,7 @@ import numpy as np
 
 from . import tolerances
 from .basic import conjugate, dynamical
-from .errors import ManifoldError, fail_where
+from .errors import fail_where
 from .euclidean import Euclidean
 from .space import Space, batch_shape
 

@@ -50,7 +50,12 @@ def new_curve_object(context, name, bevel_depth=0.0):
     curve.dimensions = '3D'
     curve.bevel_depth = bevel_depth
     curve.bevel_resolution = 4
-    obj = bpy.data.objects.new(name, curve)
+    return add_object(context, name, curve)
+
+
+def add_object(context, name, data):
+    """A new object for `data`, linked to the active collection, the only one selected, active."""
+    obj = bpy.data.objects.new(name, data)
     context.collection.objects.link(obj)
     for other in context.selected_objects:
         other.select_set(False)
@@ -91,13 +96,7 @@ def write_polygons(mesh, vertices, polygons, uvs=None, smooth=True):
 
 def new_mesh_object(context, name):
     """A new mesh object linked to the active collection, selected and active."""
-    obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
-    context.collection.objects.link(obj)
-    for other in context.selected_objects:
-        other.select_set(False)
-    obj.select_set(True)
-    context.view_layer.objects.active = obj
-    return obj
+    return add_object(context, name, bpy.data.meshes.new(name))
 
 
 def object_axes(objects, axis=2):

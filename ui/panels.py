@@ -9,6 +9,15 @@ class SidebarPanel:
     bl_category = "Manifold Bézier"
 
 
+def managed(context, object_type, settings_name):
+    """The active object's settings if it is a Manifold Bézier object of this type, else None."""
+    obj = context.active_object
+    if obj is None or obj.type != object_type:
+        return None
+    settings = getattr(obj, settings_name)
+    return settings if settings.kind != 'NONE' else None
+
+
 class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
     bl_label = "Manifold Bézier"
 
@@ -18,13 +27,11 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
         layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
-        if context.active_object is not None and context.active_object.type == 'MESH':
+        settings = managed(context, 'CURVE', "manifold_bezier")
+        if settings is None:
+            layout.label(text="Select a Manifold Bézier curve or surface to edit it")
             return
         obj = context.active_object
-        if obj is None or obj.type != 'CURVE' or obj.manifold_bezier.kind == 'NONE':
-            layout.label(text="Select a Manifold Bézier curve to edit it")
-            return
-        settings = obj.manifold_bezier
         layout.use_property_split = True
         layout.prop(settings, "segment")
         layout.prop(settings, "evaluation")
@@ -41,8 +48,7 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind != 'NONE'
+        return managed(context, 'CURVE', "manifold_bezier") is not None
 
     def draw(self, context):
         column = self.layout.column(align=True)
@@ -57,8 +63,7 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == 'MESH' and obj.manifold_bezier_surface.kind != 'NONE'
+        return managed(context, 'MESH', "manifold_bezier_surface") is not None
 
     def draw(self, context):
         layout = self.layout

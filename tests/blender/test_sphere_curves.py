@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import bpy
+from scene_helpers import add_empties
 import manifolds as mf
 import sandbox
 
@@ -24,18 +25,6 @@ def add_curve(**options):
     assert result == {'FINISHED'}
     (obj,) = set(bpy.data.objects) - before
     return obj
-
-
-def add_empties(positions, names=None):
-    empties = []
-    for i, position in enumerate(positions):
-        empty = bpy.data.objects.new(names[i] if names else f"Empty.{i:03d}", None)
-        empty.location = position
-        bpy.context.collection.objects.link(empty)
-        empty.select_set(True)
-        empties.append(empty)
-    bpy.context.view_layer.update()
-    return empties
 
 
 def test_default_points_give_a_curve_on_the_sphere(scene):

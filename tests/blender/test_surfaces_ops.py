@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import bpy
-import manifolds as mf
+from scene_helpers import add_empties
 from manifolds import surfaces
 
 
@@ -19,20 +19,6 @@ def vertices_of(obj):
     flat = np.empty(len(obj.data.vertices) * 3)
     obj.data.vertices.foreach_get("co", flat)
     return flat.reshape(-1, 3)
-
-
-def add_empties(positions, scales=None):
-    empties = []
-    for i, position in enumerate(positions):
-        empty = bpy.data.objects.new(f"Control.{i:03d}", None)
-        empty.location = position
-        if scales is not None:
-            empty.scale = (scales[i],) * 3
-        bpy.context.collection.objects.link(empty)
-        empty.select_set(True)
-        empties.append(empty)
-    bpy.context.view_layer.update()
-    return empties
 
 
 def test_canal_surface_from_default_points(scene):
