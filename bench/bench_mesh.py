@@ -4,8 +4,9 @@ EdgeFlipGeodesicSolver on the same vertex pairs in the same run.
 
     python bench/bench_mesh.py [--levels 5 6 8] [--skip-far-above 400000]
 
-Times are wall-clock seconds on one thread; memory is the peak of Python allocations
-(tracemalloc, which numpy reports to) during the operation.
+Times are wall-clock seconds on one thread, measured without tracing; memory is the peak of Python
+allocations (tracemalloc, which numpy reports to) in a second, traced run of the operation, left
+out (—) for operations over 20 s.
 """
 
 import os
@@ -58,14 +59,18 @@ def sculpt(vertices, seed=5):
     return vertices * (1 + height)[:, None]
 
 
-def measure(function):
-    tracemalloc.start()
+def measure(function, memory=True):
+    """(result, seconds, peak MiB or None): timed untraced, then traced once for memory."""
     start = time.perf_counter()
     result = function()
     seconds = time.perf_counter() - start
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return result, seconds, peak / 2 ** 20
+    peak = None
+    if memory and seconds < 20:
+        tracemalloc.start()
+        function()
+        peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
+        tracemalloc.stop()
+    return result, seconds, peak
 
 
 def polyline_length(points):
@@ -86,7 +91,8 @@ def main(argv=None):
 
     def row(mesh_name, what, seconds, memory, ratio="", length_ratio=""):
         rows.append((mesh_name, what, seconds, memory, ratio, length_ratio))
-        print(f"| {mesh_name} | {what} | {seconds:.3g} | {memory:.0f} | {ratio} | {length_ratio} |", flush=True)
+        shown = "—" if memory is None else f"{memory:.0f}"
+        print(f"| {mesh_name} | {what} | {seconds:.3g} | {shown} | {ratio} | {length_ratio} |", flush=True)
 
     print("| mesh | operation | seconds | peak MiB | time ÷ potpourri3d | length ÷ potpourri3d |")
     print("|---|---|---:|---:|---:|---:|")
@@ -95,12 +101,12 @@ def main(argv=None):
         for kind, vertices in (("icosphere", base_vertices), ("sculpt", sculpt(base_vertices))):
             name = f"{kind} {len(faces):,} tris"
             mesh, seconds, memory = measure(lambda: MeshSurface(vertices, triangles=faces))
-            _, more, memory2 = measure(lambda: (mesh.shortest_paths, mesh.grid))
+            _, more, _ = measure(lambda: (mesh.shortest_paths, mesh.grid), memory=False)
             reference = None
             if pp3d is not None:
-                reference, ref_seconds, _ = measure(lambda: pp3d.EdgeFlipGeodesicSolver(vertices, faces))
+                reference, ref_seconds, _ = measure(lambda: pp3d.EdgeFlipGeodesicSolver(vertices, faces), memory=False)
             ratio = f"{(seconds + more) / ref_seconds:.2f}" if reference is not None else ""
-            row(name, "set-up", seconds + more, max(memory, memory2), ratio)
+            row(name, "set-up", seconds + more, memory, ratio)
             rng = np.random.default_rng(level)
             start_vertex = int(rng.integers(len(vertices)))
             offsets = np.linalg.norm(vertices - vertices[start_vertex], axis=1)
@@ -114,7 +120,8 @@ def main(argv=None):
                 path, seconds, memory = measure(lambda: mesh.path(ends[0], ends[1]))
                 ratio = length_ratio = ""
                 if reference is not None:
-                    ref_path, ref_seconds, _ = measure(lambda: reference.find_geodesic_path(start_vertex, end_vertex))
+                    ref_path, ref_seconds, _ = measure(lambda: reference.find_geodesic_path(start_vertex, end_vertex),
+                                                       memory=False)
                     ratio = f"{seconds / ref_seconds:.1f}"
                     length_ratio = f"{path.length / polyline_length(ref_path):.6f}"
                 row(name, f"shortest path, {label} pair", seconds, memory, ratio, length_ratio)
