@@ -319,15 +319,19 @@ class ShortestPaths:
         return [(np.array(point), vertex, index) for point, vertex, index in path]
 
     # -- locally shortest -------------------------------------------------------------------------
-    def _other_way(self, sleeve, first, last, vertex):
-        """The sleeve with its run sleeve[first..last] around `vertex` replaced by the way around
-        the other side (keeping sleeve[first] and sleeve[last]), or None if the boundary blocks it."""
+    def _way_round(self, sleeve, first, last, vertex):
+        """The triangles from sleeve[first] to sleeve[last] around `vertex` the other way from
+        the sleeve's own run between them, or None if the boundary blocks it."""
         forward = int(self.topo.rotate(self._corner(sleeve[first], vertex))) // 3
         step = self.topo.rotate_back if forward == sleeve[first + 1] else self.topo.rotate
-        way = self._walk(vertex, sleeve[first], sleeve[last], step)
-        if way is None:
-            return None
-        return _without_backtracking(sleeve[:first] + way + sleeve[last + 1:])
+        return self._walk(vertex, sleeve[first], sleeve[last], step)
+
+    @staticmethod
+    def _replaced(sleeve, changes):
+        """The sleeve with each non-overlapping run sleeve[first..last] replaced by its way."""
+        for first, last, way in sorted(changes, reverse=True):
+            sleeve = sleeve[:first] + way + sleeve[last + 1:]
+        return _without_backtracking(sleeve)
 
     def _far_side_angle(self, sleeve, corners, path, k):
         """At bend k of the path (a vertex), the surface angle on the side away from the sleeve,
@@ -349,7 +353,9 @@ class ShortestPaths:
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve)
             path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
-            rerouted = None
+            # reroute round every bend that is not locally shortest at once (their runs do not
+            # overlap), then unfold again
+            changes, reach = [], -1
             for k in range(1, len(path) - 1):
                 vertex = path[k][1]
                 if vertex == avoid:
@@ -357,14 +363,15 @@ class ShortestPaths:
                 if vertex < 0 or mesh.topology.is_boundary_vertex[vertex]:
                     continue
                 far, first, last = self._far_side_angle(sleeve, corners, path, k)
-                if far < math.pi - ANGLE_SLACK:
-                    rerouted = self._other_way(sleeve, first, last, vertex)
-                    if rerouted is not None:
-                        break
-            if rerouted is None:
+                if far < math.pi - ANGLE_SLACK and first > reach:
+                    way = self._way_round(sleeve, first, last, vertex)
+                    if way is not None:
+                        changes.append((first, last, way))
+                        reach = last
+            if not changes:
                 length = sum(float(np.linalg.norm(b[0] - a[0])) for a, b in zip(path[:-1], path[1:]))
                 return length, sleeve, corners, portals, path, source, target
-            sleeve = rerouted
+            sleeve = self._replaced(sleeve, changes)
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
     def _other_classes(self, best):
@@ -395,9 +402,10 @@ class ShortestPaths:
                 indices = [j for j, _ in places]
                 if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:
                     continue
-                trial = self._other_way(sleeve, indices[0], indices[-1], vertex)
-                if trial is None:
+                way = self._way_round(sleeve, indices[0], indices[-1], vertex)
+                if way is None:
                     continue
+                trial = self._replaced(sleeve, [(indices[0], indices[-1], way)])
                 # past a cone vertex the other geodesic must stay clear of it; past a saddle it
                 # may run through it
                 cone = defect > ANGLE_SLACK
