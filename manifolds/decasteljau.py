@@ -16,15 +16,22 @@ from .errors import ManifoldError, as_float_array
 CHUNK_FLOATS = 1 << 17
 
 
+def _control_axis(phi, controls):
+    """The axis of `controls` that runs over the control points (the one before the point's)."""
+    return controls.ndim - phi.space.point_ndim - 1
+
+
 def validate_controls(phi, points, name="control points"):
+    """Control points checked and projected onto Φ's space; at least two along the control axis."""
     array = phi.space.check(points, name)
-    if array.ndim == phi.space.point_ndim or array.shape[array.ndim - phi.space.point_ndim - 1] < 2:
+    if array.ndim == phi.space.point_ndim or array.shape[_control_axis(phi, array)] < 2:
         raise ManifoldError(f"{name}: need at least two control points along axis "
                             f"{-phi.space.point_ndim - 1}, got shape {array.shape}")
     return array
 
 
 def validate_parameters(t, low=0.0, high=1.0, name="t"):
+    """Parameters as a finite 1-D array inside [low, high]."""
     t = as_float_array(t, name)
     if t.ndim > 1:
         raise ManifoldError(f"{name}: expected a scalar or 1-D array, got shape {t.shape}")
@@ -50,7 +57,7 @@ def _triangle(phi, controls, level_parameters, keep_edges=False):
     k = phi.space.point_ndim
     first, last = [], []
     level = controls
-    n = controls.shape[controls.ndim - k - 1] - 1
+    n = controls.shape[_control_axis(phi, controls)] - 1
     for r in range(1, n + 1):
         if keep_edges:
             first.append(level[_slice_controls(k, 0)])
@@ -66,10 +73,6 @@ def _triangle(phi, controls, level_parameters, keep_edges=False):
         first.append(apex)
         last.append(apex)
     return apex, first, last
-
-
-def _control_axis(phi, controls):
-    return controls.ndim - phi.space.point_ndim - 1
 
 
 def _evaluate(phi, controls, t, parameters_for_chunk):
@@ -107,7 +110,7 @@ def aitken(phi, points, t, knots=None):
     knots default to i / n; t must lie in [t_0, t_n].
     """
     controls = validate_controls(phi, points)
-    n = controls.shape[controls.ndim - phi.space.point_ndim - 1] - 1
+    n = controls.shape[_control_axis(phi, controls)] - 1
     knots = np.linspace(0.0, 1.0, n + 1) if knots is None else as_float_array(knots, "knots")
     if knots.shape != (n + 1,):
         raise ManifoldError(f"knots: expected {n + 1} knots for {n + 1} control points, got shape {knots.shape}")

@@ -1,5 +1,7 @@
 """Flat spaces: Euclidean R^m, the half-circle segment of Example 5, and the positive reals R+."""
 
+from functools import cached_property
+
 import numpy as np
 
 from .basic import BasicFunction
@@ -27,7 +29,7 @@ class Euclidean(Space):
     def geodesic_segment(self, x, y, t):
         return x + self.expand(t) * (y - x)
 
-    @property
+    @cached_property
     def half_circle(self):
         """Example 5 (R² only): Φ_t(x, y) runs along the circle with diameter [x, y], clockwise.
         A basic function that is neither dynamical nor symmetric."""
@@ -36,10 +38,9 @@ class Euclidean(Space):
 
         def segment(x, y, t):
             angle = np.pi * np.asarray(t, dtype=np.float64)
-            c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
+            c, s = np.cos(angle), np.sin(angle)
             d = x - y
-            rotated = np.stack([c[..., 0] * d[..., 0] + s[..., 0] * d[..., 1],
-                                -s[..., 0] * d[..., 0] + c[..., 0] * d[..., 1]], axis=-1)
+            rotated = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
             return 0.5 * ((x + y) + rotated)
 
         return BasicFunction(segment, self, "half circle")
