@@ -79,11 +79,27 @@ def canal_surface(controls, samples=64, sides=32, phi=None):
     phi = CANAL.geodesic if phi is None else phi
     curve = bezier(phi, controls, np.linspace(0.0, 1.0, int(samples)))
     centres, radii, normals = CANAL.split(curve)
+    vertices, u = _sweep_circles(centres, radii, normals, sides)
+    return vertices, curve, u
+
+
+def _sweep_circles(centres, radii, normals, sides):
+    """Circles of the given centres, radii and plane normals, with transported frames."""
     u = transported_frames(normals)
     w = np.cross(normals, u)
     s = np.linspace(0.0, 2 * np.pi, int(sides), endpoint=False)
     ring = np.cos(s)[None, :, None] * u[:, None, :] + np.sin(s)[None, :, None] * w[:, None, :]
-    return centres[:, None, :] + radii[:, None, None] * ring, curve, u
+    return centres[:, None, :] + radii[:, None, None] * ring, u
+
+
+def canal_along(points, radius, sides=32):
+    """A tube of `radius` (one number or one per point) around an evaluated curve (k, 3): the
+    circles lie in the planes normal to the polyline and their frame is transported along it.
+    Returns vertices (k, sides, 3). For spines that come from other curve tools."""
+    points = as_float_array(points, "spine points")
+    radii = np.broadcast_to(as_float_array(radius, "radius"), (len(points),))
+    fail_where(~(radii > 0), "radius", "a canal surface needs radii > 0", radii)
+    return _sweep_circles(points, radii, spine_tangents(points), sides)[0]
 
 
 def ruled_surface(controls, samples=64, s_range=(-1.0, 1.0), rulings=2, phi=None):
@@ -122,6 +138,10 @@ def developability(controls, samples=256, phi=None):
     t = np.linspace(0.0, 1.0, int(samples))
     _, v = RULED.split(bezier(phi, controls, t))
     m_t, v_t = RULED.split(_velocity(phi, controls, t))
+    across = np.linalg.norm(np.cross(m_t, v), axis=1)
+    fail_where(across <= 1e-9 * np.maximum(np.linalg.norm(m_t, axis=1), 1e-300), "rulings at t",
+               "v is parallel to the curve's tangent m′ there: the ruled surface is singular and its "
+               "developability undefined", across)
     return float(np.max(np.abs(np.einsum("ij,ij->i", m_t, np.cross(v, v_t)))))
 
 

@@ -107,3 +107,21 @@ def object_axes(objects, axis=2):
 def object_scales(objects):
     """The largest world-space scale factor of each object, (k,)."""
     return np.array([max(obj.matrix_world.to_scale()) for obj in objects], dtype=np.float64)
+
+
+def curve_points(obj):
+    """World-space positions (k, 3) of the points of a Curve object's first spline (its polyline:
+    the points of a poly or NURBS spline, the knots of a Bézier spline)."""
+    if obj.type != 'CURVE' or not obj.data.splines:
+        return np.zeros((0, 3))
+    spline = obj.data.splines[0]
+    if spline.type == 'BEZIER':
+        flat = np.empty(len(spline.bezier_points) * 3)
+        spline.bezier_points.foreach_get("co", flat)
+        local = flat.reshape(-1, 3)
+    else:
+        flat = np.empty(len(spline.points) * 4)
+        spline.points.foreach_get("co", flat)
+        local = flat.reshape(-1, 4)[:, :3]
+    matrix = np.array(obj.matrix_world)
+    return local @ matrix[:3, :3].T + matrix[:3, 3]

@@ -7,7 +7,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import manifolds
 from ..manifolds import surfaces
-from .blender_io import (new_mesh_object, object_axes, object_locations,
+from .blender_io import (curve_points, new_mesh_object, object_axes, object_locations,
                          object_scales, read_vectors, write_polygons)
 
 KIND_ITEMS = (
@@ -24,9 +24,17 @@ DEFAULT_SCALES = (0.6, 1.9, 0.7, 1.4)
 
 
 def build(kind, centres, scales, directions, radius, samples, sides, caps, s_min, s_max,
-          use_directions):
-    """Vertices, polygons, per-corner UVs and the developability read-out of a surface."""
-    if kind == 'CANAL':
+          use_directions, spine=None):
+    """Vertices, polygons, per-corner UVs and the developability read-out of a surface; with
+    `spine` (k, 3), a canal surface of the radius along that evaluated curve."""
+    if spine is not None:
+        if kind != 'CANAL':
+            raise manifolds.ManifoldError("a curve spine makes canal surfaces only")
+        if len(spine) < 2:
+            raise manifolds.ManifoldError("spine curve: needs a spline of at least two points")
+        grid = surfaces.canal_along(spine, radius, sides)
+        closed, readout = True, 0.0
+    elif kind == 'CANAL':
         if sides < 3:
             raise manifolds.ManifoldError(f"sides: a canal surface needs at least 3 sides, got {sides}")
         normals = directions if use_directions else None
@@ -75,10 +83,11 @@ def rebuild(obj):
     settings.status) or "" on success. The last good surface stays on failure."""
     settings = obj.manifold_bezier_surface
     centres, scales, directions = gather(settings)
+    spine = curve_points(settings.spine) if settings.spine is not None else None
     try:
         vertices, polygons, uvs, readout = build(
             settings.kind, centres, scales, directions, settings.radius, settings.samples,
-            settings.sides, settings.caps, settings.s_min, settings.s_max, settings.use_directions)
+            settings.sides, settings.caps, settings.s_min, settings.s_max, settings.use_directions, spine)
     except manifolds.ManifoldError as error:
         settings.status = str(error)
         return settings.status
@@ -109,8 +118,15 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
                                  description="Canal circle normals from the empties' Z axes instead of "
                                              "the spine's direction")
     use_empties: BoolProperty(name="From Selected Empties", default=True)
+    along_curve: BoolProperty(name="Along Active Curve", default=False,
+                              description="A tube around the active Curve object (a sphere curve, or any "
+                                          "curve), which it then follows")
 
     def execute(self, context):
+        spine_object = context.active_object if self.along_curve else None
+        if self.along_curve and (spine_object is None or spine_object.type != 'CURVE'):
+            self.report({'ERROR'}, "Along Active Curve needs an active Curve object")
+            return {'CANCELLED'}
         empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
         if not self.use_empties or not empties:
             empties = []
@@ -123,7 +139,8 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
             centres, scales, directions = object_locations(empties), object_scales(empties), object_axes(empties)
         try:
             built = build(self.kind, centres, scales, directions, self.radius, self.samples, self.sides,
-                          self.caps, self.s_min, self.s_max, self.use_directions)
+                          self.caps, self.s_min, self.s_max, self.use_directions,
+                          curve_points(spine_object) if spine_object is not None else None)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -134,6 +151,7 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
         try:
             for option in ("kind", "samples", "sides", "radius", "caps", "s_min", "s_max", "use_directions"):
                 setattr(settings, option, getattr(self, option))
+            settings.spine = spine_object
             for i in range(len(centres)):
                 control = settings.controls.add()
                 control.co, control.direction, control.scale = centres[i], directions[i], scales[i]
@@ -150,14 +168,19 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
 def follow_sources(scene, depsgraph):
     """Rebuild the surfaces whose source empties moved (a depsgraph_update_post handler)."""
     moved = {update.id.original for update in depsgraph.updates
-             if update.is_updated_transform and isinstance(update.id, bpy.types.Object)}
-    if not moved:
+             if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
+    reshaped = {update.id.original for update in depsgraph.updates
+                if isinstance(update.id, (bpy.types.Object, bpy.types.Curve))
+                and (update.is_updated_geometry or update.is_updated_transform)}
+    if not moved and not reshaped:
         return
     for obj in scene.objects:
         settings = getattr(obj, "manifold_bezier_surface", None)
         if settings is None or settings.kind == 'NONE' or settings.building:
             continue
-        if any(source is not None and source in moved for source in _sources(settings)):
+        spine = settings.spine
+        follows_spine = spine is not None and (spine in reshaped or spine.data in reshaped)
+        if follows_spine or any(source is not None and source in moved for source in _sources(settings)):
             rebuild(obj)
 
 

@@ -73,6 +73,7 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
         layout.prop(settings, "samples")
         layout.prop(settings, "sides")
         if settings.kind == 'CANAL':
+            layout.prop(settings, "spine")
             layout.prop(settings, "radius")
             layout.prop(settings, "caps")
             layout.prop(settings, "use_directions")

@@ -62,6 +62,8 @@ class MBEZIER_PG_surface(bpy.types.PropertyGroup):
     s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE', update=_rebuild_surface)
     use_directions: BoolProperty(name="Use Empty Orientation", default=False, update=_rebuild_surface)
     controls: CollectionProperty(type=MBEZIER_PG_surface_control)
+    spine: PointerProperty(name="Spine Curve", type=bpy.types.Object, update=_rebuild_surface,
+                           description="A Curve object the canal surface runs along (instead of the control points)")
     developability: FloatProperty(name="Developability",
                                   description="Largest |det(m′, v, v′)| along the surface: 0 when developable")
     status: StringProperty(name="Status", description="Why the last update failed (empty when it worked)")

@@ -600,17 +600,14 @@ def _wedge_offset(mesh, sleeve, corners, j, vertex, toward, first_side):
     triangle = sleeve[j]
     k = list(mesh.triangles[triangle]).index(vertex)
     here = corners[j, k]
-    shared_with = sleeve[j + 1] if first_side else sleeve[j - 1] if j > 0 else None
-    if first_side and j + 1 >= len(sleeve):
-        shared_with = None
+    # a run has two or more triangles, so the first has a successor and the last a predecessor
+    shared_with = sleeve[j + 1] if first_side else sleeve[j - 1]
     ends = [(k + 1) % 3, (k + 2) % 3]
     outer = ends[0]
-    if shared_with is not None:
-        for e in ends:
-            other = int(mesh.triangles[triangle, e])
-            if other in mesh.triangles[shared_with]:
-                outer = ends[1] if e == ends[0] else ends[0]
-                break
+    for e in ends:
+        if int(mesh.triangles[triangle, e]) in mesh.triangles[shared_with]:
+            outer = ends[1] if e == ends[0] else ends[0]
+            break
     edge = corners[j, outer] - here
     aim = toward - here
     angle = math.atan2(abs(_cross(edge, aim)), float(edge @ aim))

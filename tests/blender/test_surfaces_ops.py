@@ -97,3 +97,24 @@ def test_surfaces_are_in_the_add_mesh_menu(addon):
     from bl_ext.user_default.manifold_bezier.operators import surfaces as surface_ops
     assert surface_ops.draw_add_menu in bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()
     assert surface_ops.follow_sources in bpy.app.handlers.depsgraph_update_post
+
+
+def test_tube_along_a_sphere_curve_follows_the_curve(scene):
+    """The spine from another curve tool: a tube around a sphere Bézier curve, rebuilt when the
+    curve is."""
+    assert bpy.ops.mbezier.add_sphere_curve(samples=30) == {'FINISHED'}
+    curve = bpy.context.active_object
+    tube = add_surface(kind='CANAL', along_curve=True, sides=6, radius=0.05, caps=False)
+    assert tube.manifold_bezier_surface.spine == curve
+    assert len(tube.data.vertices) == 30 * 6
+    curve.manifold_bezier.samples = 12
+    bpy.context.view_layer.update()
+    assert len(tube.data.vertices) == 12 * 6
+    points = np.array([p.co.xyz[:] for p in curve.data.splines[0].points])
+    expected = surfaces.canal_along(points, 0.05, 6)
+    assert np.abs(vertices_of(tube) - expected.reshape(-1, 3)).max() < 1e-5
+
+
+def test_along_curve_needs_an_active_curve(scene):
+    with pytest.raises(RuntimeError, match="needs an active Curve object"):
+        bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', along_curve=True)

@@ -119,3 +119,23 @@ def test_grid_faces_and_uvs():
     assert uvs.shape == (8, 4, 2) and uvs.min() == 0 and uvs.max() == 1
     open_faces = surfaces.grid_faces(2, 3)
     assert open_faces.tolist() == [[0, 1, 4, 3], [1, 2, 5, 4]]
+
+
+def test_tube_along_an_evaluated_curve(rng):
+    """A spine from another curve tool: circles of the radius in the polyline's normal planes."""
+    s2 = mf.Sphere(2)
+    points = mf.bezier(s2.geodesic, s2.project(s2.random(rng, 4) * [1, 1, 0.2]), np.linspace(0, 1, 50))
+    vertices = surfaces.canal_along(points, 0.05, sides=10)
+    tangents = surfaces.spine_tangents(points)
+    offsets = vertices - points[:, None, :]
+    assert np.abs(np.linalg.norm(offsets, axis=2) - 0.05).max() < 1e-12
+    assert np.abs(np.einsum("tsi,ti->ts", offsets, tangents)).max() < 1e-12
+    with pytest.raises(mf.ManifoldError, match=r"radius\[0\]: a canal surface needs radii > 0"):
+        surfaces.canal_along(points, 0.0)
+
+
+def test_rulings_along_the_curve_are_an_error_where_developability_is_asked():
+    m = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]])
+    along = surfaces.RULED.join([m, np.tile([1.0, 0, 0], (4, 1))])
+    with pytest.raises(mf.ManifoldError, match=r"rulings at t\[0\]: v is parallel to the curve's tangent"):
+        surfaces.developability(along)
