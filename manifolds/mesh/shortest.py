@@ -338,8 +338,7 @@ class ShortestPaths:
         and the sleeve run around that vertex."""
         mesh = self.mesh
         vertex = path[k][1]
-        run = [j for j, t in enumerate(sleeve) if vertex in mesh.triangles[t]]
-        first, last = _run_around(run, path[k][2])
+        first, last = _run_at(mesh.triangles, sleeve, vertex, path[k][2])
         inward = _wedge_offset(mesh, sleeve, corners, first, vertex, path[k - 1][0], first_side=True)
         outward = _wedge_offset(mesh, sleeve, corners, last, vertex, path[k + 1][0], first_side=False)
         through_sleeve = self._angle(vertex, sleeve[first:last + 1]) - inward - outward
@@ -582,16 +581,18 @@ def _without_backtracking(sleeve):
     return out
 
 
-def _run_around(run, portal_index):
-    """The maximal block of consecutive sleeve indices in `run` that holds the bend, which sits on
-    portal `portal_index` (between sleeve triangles portal_index and portal_index + 1)."""
-    position = run.index(portal_index) if portal_index in run else 0
-    first = last = position
-    while first > 0 and run[first - 1] == run[first] - 1:
+def _run_at(triangles, sleeve, vertex, portal_index):
+    """The maximal block of consecutive sleeve triangles around `vertex` that holds portal
+    `portal_index` (between sleeve triangles portal_index and portal_index + 1)."""
+    def has(j):
+        row = triangles[sleeve[j]]
+        return row[0] == vertex or row[1] == vertex or row[2] == vertex
+    first = last = max(portal_index, 0)
+    while first > 0 and has(first - 1):
         first -= 1
-    while last + 1 < len(run) and run[last + 1] == run[last] + 1:
+    while last + 1 < len(sleeve) and has(last + 1):
         last += 1
-    return run[first], run[last]
+    return first, last
 
 
 def _wedge_offset(mesh, sleeve, corners, j, vertex, toward, first_side):
