@@ -5,6 +5,7 @@ import pytest
 
 import bpy
 from scene_helpers import add_empties
+import manifolds as mf
 from manifolds import surfaces
 
 
@@ -118,3 +119,32 @@ def test_tube_along_a_sphere_curve_follows_the_curve(scene):
 def test_along_curve_needs_an_active_curve(scene):
     with pytest.raises(RuntimeError, match="needs an active Curve object"):
         bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', along_curve=True)
+
+
+def test_tube_along_a_curve_on_a_sculpt_lies_on_the_sculpt(scene):
+    """A curve on a mesh (a geodesic Bézier by the mesh engine, as the mesh curve tools will make
+    it) gives a tube whose circles stay at the radius from the surface."""
+    from manifolds.mesh import MeshSurface
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=4, radius=1.0)
+    sculpt = bpy.context.active_object
+    mesh = sculpt.data
+    positions = np.empty(len(mesh.vertices) * 3)
+    mesh.vertices.foreach_get("co", positions)
+    mesh.calc_loop_triangles()
+    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
+    mesh.loop_triangles.foreach_get("vertices", triangles)
+    surface = MeshSurface(positions.reshape(-1, 3), triangles=triangles.reshape(-1, 3))
+    controls = surface.at_vertices(np.array([0, 20, 45, 60]))
+    on_surface = surface.positions(mf.bezier(surface.geodesic, controls, np.linspace(0, 1, 40)))
+    curve_data = bpy.data.curves.new("On sculpt", 'CURVE')
+    spline = curve_data.splines.new('POLY')
+    spline.points.add(len(on_surface) - 1)
+    spline.points.foreach_set("co", np.hstack([on_surface, np.ones((40, 1))]).ravel())
+    curve = bpy.data.objects.new("On sculpt", curve_data)
+    bpy.context.collection.objects.link(curve)
+    bpy.context.view_layer.objects.active = curve
+    tube = add_surface(kind='CANAL', along_curve=True, sides=8, radius=0.02, caps=False)
+    rings = vertices_of(tube).reshape(40, 8, 3)
+    distance_to_curve = np.linalg.norm(rings - on_surface[:, None, :], axis=2)
+    assert np.abs(distance_to_curve - 0.02).max() < 1e-5
+    assert np.all(np.abs(np.linalg.norm(on_surface, axis=1) - 1.0) < 0.01)   # the spine is on the sculpt
