@@ -236,6 +236,37 @@ class ShortestPaths:
             sleeve.extend(t for t in way[1:] if t != sleeve[-1])
         return _without_backtracking(sleeve)
 
+    def _nearby_sleeve(self, source, target, reach=64):
+        """A sleeve between nearby points: the fewest triangles across edges (breadth first,
+        at most `reach` deep), or the graph search's sleeve when they are farther apart."""
+        start, goal = int(source[0]), int(target[0])
+        if start == goal:
+            return [start]
+        twin = self.topo.twin
+        parent = {start: -1}
+        frontier = [start]
+        for _ in range(reach):
+            following = []
+            for triangle in frontier:
+                for k in range(3):
+                    other = int(twin[3 * triangle + k])
+                    if other < 0:
+                        continue
+                    neighbour = other // 3
+                    if neighbour in parent:
+                        continue
+                    parent[neighbour] = triangle
+                    if neighbour == goal:
+                        walk = [goal]
+                        while parent[walk[-1]] != -1:
+                            walk.append(parent[walk[-1]])
+                        return walk[::-1]
+                    following.append(neighbour)
+            frontier = following
+            if not frontier:
+                break
+        return self.initial_sleeve(source, target)
+
     # -- unfolding and the funnel ----------------------------------------------------------------
     def _shared_half_edge(self, a, b):
         """The half-edge of triangle a whose twin lies in triangle b."""
@@ -427,8 +458,8 @@ class ShortestPaths:
         if near is not None:
             old_source = np.concatenate([[near.triangles[0]], near.start[0]])
             old_target = np.concatenate([[near.triangles[-1]], near.end[-1]])
-            head = self.initial_sleeve(source, old_source)
-            tail = self.initial_sleeve(old_target, target)
+            head = self._nearby_sleeve(source, old_source)
+            tail = self._nearby_sleeve(old_target, target)
             sleeve = _without_backtracking(head + [int(t) for t in near.triangles[1:]] + tail[1:])
             best = self._locally_shortest(sleeve, source, target)
         else:

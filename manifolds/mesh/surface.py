@@ -6,6 +6,7 @@ other point. Triangles are those of the internal triangulation; `face_of` maps t
 input faces.
 """
 
+from collections import OrderedDict
 from functools import cached_property
 
 import numpy as np
@@ -250,17 +251,33 @@ class MeshSurface(Space):
         columns = batch[-1] if batch else 1
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, columns, 4) for a in (x, y))
         ts = np.broadcast_to(t, batch).reshape(-1, columns)
-        cache, previous = {}, [None] * columns
+        previous = [None] * columns
         out = np.empty(xs.shape)
         for row in range(xs.shape[0]):
             for column in range(columns):
                 a, b = xs[row, column], ys[row, column]
                 key = (a.tobytes(), b.tobytes())
-                if key not in cache:
-                    cache[key] = self._warm_path(a, b, previous[column])
-                previous[column] = cache[key]
-                out[row, column] = cache[key].point_at(float(ts[row, column]))
+                path = self._recent_paths.get(key)
+                if path is None:
+                    path = self._remember(key, self._warm_path(a, b, previous[column]))
+                previous[column] = path
+                out[row, column] = path.point_at(float(ts[row, column]))
         return out.reshape(batch + (4,))
+
+    #: How many recent shortest paths a mesh keeps, by their exact end points. At t = 0 every
+    #: level of the de Casteljau triangle asks again for the paths between the control points.
+    RECENT_PATHS = 4096
+
+    @cached_property
+    def _recent_paths(self):
+        return OrderedDict()
+
+    def _remember(self, key, path):
+        recent = self._recent_paths
+        recent[key] = path
+        if len(recent) > self.RECENT_PATHS:
+            recent.popitem(last=False)
+        return path
 
     def _warm_path(self, a, b, near):
         if near is not None:
