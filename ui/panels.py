@@ -29,7 +29,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
         settings = managed(context, 'CURVE', "manifold_bezier")
         if settings is None:
-            layout.label(text="Select a Manifold Bézier curve or surface to edit it")
+            if managed(context, 'MESH', "manifold_bezier_surface") is None:
+                layout.label(text="Select a Manifold Bézier curve or surface to edit it")
             return
         obj = context.active_object
         layout.use_property_split = True
