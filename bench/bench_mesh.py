@@ -132,9 +132,12 @@ def main(argv=None):
             around = vertices[start_vertex] + 0.2 * rng.normal(size=(4, 3))
             controls, _ = mesh.closest_points(around)
             t = np.linspace(0, 1, 128)
-            _, seconds, memory = measure(lambda: mf.bezier(mesh.geodesic, controls, t))
+            # each curve starts with no remembered paths (in both the timed and the traced run)
+            _, seconds, memory = measure(lambda: (mesh._recent_paths.clear(),
+                                                  mf.bezier(mesh.geodesic, controls, t)))
             row(name, "cubic, 128 samples, direct", seconds, memory)
-            _, seconds, memory = measure(lambda: mf.trace_by_subdivision(mesh.geodesic, controls, 7))
+            _, seconds, memory = measure(lambda: (mesh._recent_paths.clear(),
+                                                  mf.trace_by_subdivision(mesh.geodesic, controls, 7)))
             row(name, "cubic, 129 points, subdivision", seconds, memory)
 
 
