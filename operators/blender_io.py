@@ -64,14 +64,6 @@ def add_object(context, name, data):
     return obj
 
 
-def remove_object(obj):
-    """Delete an object and its (now unused) curve data."""
-    data = obj.data
-    bpy.data.objects.remove(obj)
-    if data is not None and data.users == 0:
-        bpy.data.curves.remove(data)
-
-
 def write_polygons(mesh, vertices, polygons, uvs=None, smooth=True):
     """Replace a Mesh datablock's geometry: vertices (V, 3), polygons as a list of index arrays
     (quads and n-gons mixed), optional per-corner UVs in the same order (sum of sizes, 2)."""

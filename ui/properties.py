@@ -8,10 +8,18 @@ from ..operators import surfaces
 from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, rebuild
 
 
-def _rebuild(self, context):
-    obj = self.id_data
-    if obj.manifold_bezier.kind != 'NONE' and not obj.manifold_bezier.building:
-        rebuild(obj)
+def _rebuilder(settings_name, rebuild_object):
+    """A property update callback that rebuilds the owning object from its settings, unless it
+    is not a Manifold Bézier object or its settings are being filled in."""
+    def update(self, context):
+        obj = self.id_data
+        settings = getattr(obj, settings_name)
+        if settings.kind != 'NONE' and not settings.building:
+            rebuild_object(obj)
+    return update
+
+
+_rebuild = _rebuilder("manifold_bezier", rebuild)
 
 
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
@@ -34,10 +42,7 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
 
 
-def _rebuild_surface(self, context):
-    obj = self.id_data
-    if obj.manifold_bezier_surface.kind != 'NONE' and not obj.manifold_bezier_surface.building:
-        surfaces.rebuild(obj)
+_rebuild_surface = _rebuilder("manifold_bezier_surface", surfaces.rebuild)
 
 
 class MBEZIER_PG_surface_control(bpy.types.PropertyGroup):
