@@ -268,46 +268,64 @@ class ShortestPaths:
         return self.initial_sleeve(source, target)
 
     # -- unfolding and the funnel ----------------------------------------------------------------
-    def _shared_half_edge(self, a, b):
-        """The half-edge of triangle a whose twin lies in triangle b."""
-        for k in range(3):
-            twin = self.topo.twin[3 * a + k]
-            if twin >= 0 and twin // 3 == b:
-                return 3 * a + k
-        raise ManifoldError(f"geodesic: triangles {a} and {b} are not adjacent")
+    def _shared_half_edges(self, sleeve):
+        """For each consecutive pair of sleeve triangles, the half-edge of the first whose twin
+        lies in the second."""
+        sleeve = np.asarray(sleeve, dtype=np.int64)
+        halves = 3 * sleeve[:-1, None] + np.arange(3)
+        twins = self.topo.twin[halves]
+        shared = (twins >= 0) & (twins // 3 == sleeve[1:, None])
+        missing = np.flatnonzero(~shared.any(axis=1))
+        if len(missing):
+            j = int(missing[0])
+            raise ManifoldError(f"geodesic: triangles {sleeve[j]} and {sleeve[j + 1]} are not adjacent")
+        return halves[np.arange(len(halves)), np.argmax(shared, axis=1)]
 
     def unfold(self, sleeve):
         """2D corner positions (len(sleeve), 3, 2), in mesh corner order, and the portals:
         for each consecutive pair, (left vertex, right vertex, left 2D, right 2D).
-        Plain floats inside the loop: it runs once per triangle of every sleeve tried."""
-        length = self.mesh.edge_length
-        triangles, twin = self.mesh.triangles, self.topo.twin
-        first = sleeve[0]
-        a, b, c = (float(length[3 * first + i]) for i in range(3))   # |01|, |12|, |20|
-        x = (a * a + c * c - b * b) / (2 * a) if a > 0 else 0.0
-        frame = [[(0.0, 0.0), (a, 0.0), (x, math.sqrt(max(c * c - x * x, 0.0)))]]
-        portals = []
-        for j in range(len(sleeve) - 1):
-            t, u = sleeve[j], sleeve[j + 1]
-            k = self._shared_half_edge(t, u) % 3
-            kt = int(twin[3 * t + k]) % 3                   # u's corner where the twin starts
-            here = frame[j]
-            p, q, behind = here[(k + 1) % 3], here[k], here[(k + 2) % 3]   # u's corners kt, kt + 1
-            r = _apex(p, q, float(length[3 * u + (kt + 2) % 3]), float(length[3 * u + (kt + 1) % 3]), behind)
-            placed = [None, None, None]
-            placed[kt], placed[(kt + 1) % 3], placed[(kt + 2) % 3] = p, q, r
-            frame.append(placed)
-            vertex_p, vertex_q = int(triangles[u, kt]), int(triangles[u, (kt + 1) % 3])
-            mx, my = 0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])
-            if (mx - behind[0]) * (p[1] - my) - (my - behind[1]) * (p[0] - mx) > 0:
-                portals.append((vertex_p, vertex_q, p, q))
-            else:
-                portals.append((vertex_q, vertex_p, q, p))
-        return np.array(frame), portals
+
+        Each triangle has a local placement from its edge lengths; the rigid motion from one
+        triangle's placement to the next's is read off their shared edge, and the placements in
+        the plane are the prefix compositions of those motions (as complex numbers z ↦ a z + b:
+        a cumulative product and a cumulative sum), so no loop runs over the triangles."""
+        sleeve = np.asarray(sleeve, dtype=np.int64)
+        length = self.mesh.edge_length.reshape(-1, 3)[sleeve]          # |01|, |12|, |20|
+        a, b, c = length.T
+        x = (a * a + c * c - b * b) / np.where(a > 0, 2 * a, 1.0)
+        local = np.stack([np.zeros(len(sleeve)), a, x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))], axis=1)
+        if len(sleeve) == 1:
+            return np.stack([local.real, local.imag], axis=-1), []
+        half = self._shared_half_edges(sleeve)
+        k = half % 3
+        kt = self.topo.twin[half] % 3
+        rows = np.arange(len(half))
+        before, after = local[:-1], local[1:]
+        p, q = before[rows, k], before[rows, (k + 1) % 3]           # the shared edge, in t's placement
+        p_next, q_next = after[rows, (kt + 1) % 3], after[rows, kt]  # the same two vertices in u's
+        turn = (q - p) * np.conj(q_next - p_next)
+        modulus = np.abs(turn)
+        turn = np.where(modulus > 0, turn / np.where(modulus > 0, modulus, 1.0), 1.0)
+        shift = p - turn * p_next
+        rotation = np.concatenate([[1.0 + 0j], np.cumprod(turn)])
+        offset = np.concatenate([[0j], np.cumsum(rotation[:-1] * shift)])
+        placed = rotation[:, None] * local + offset[:, None]
+        corners = np.stack([placed.real, placed.imag], axis=-1)
+        # triangles are counter-clockwise, so crossing t's edge k → k + 1 has corner k + 1 on the left
+        triangles = self.mesh.triangles[sleeve[:-1]]
+        left_v, right_v = triangles[rows, (k + 1) % 3], triangles[rows, k]
+        # the funnel compares points for equality: a vertex on consecutive portals gets the
+        # coordinates of its first placement in the run, not each triangle's rounding
+        left = corners[_run_starts(left_v) + 1, kt[_run_starts(left_v)]]
+        right = corners[_run_starts(right_v) + 1, (kt[_run_starts(right_v)] + 1) % 3]
+        portals = list(zip(left_v.tolist(), right_v.tolist(),
+                           map(tuple, left.tolist()), map(tuple, right.tolist())))
+        return corners, portals
 
     def funnel(self, start, end, portals):
         """Shortest path through the portals (the 'simple stupid funnel'): a list of
-        (2D point, vertex id or −1, portal index)."""
+        (2D point, vertex id or −1, portal index). The turn tests are written out: this loop
+        runs once per portal of every sleeve tried."""
         start, end = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
         gates = [(-1, -1, start, start)] + list(portals) + [(-1, -1, end, end)]
         last_gate = len(gates) - 1
@@ -319,9 +337,10 @@ class ShortestPaths:
         while i < len(gates):
             new_left_v, new_right_v, new_left, new_right = gates[i]
             ax, ay = apex
-            # tighten the right side
-            if _turn(ax, ay, right, new_right) >= 0:
-                if right == apex or _turn(ax, ay, left, new_right) < 0:
+            # tighten the right side: new_right not to the right of the apex→right ray
+            nx, ny = new_right[0] - ax, new_right[1] - ay
+            if (right[0] - ax) * ny - (right[1] - ay) * nx >= 0:
+                if right == apex or (left[0] - ax) * ny - (left[1] - ay) * nx < 0:
                     right, right_i, right_v = new_right, i, new_right_v
                 else:
                     if left_i == last_gate:
@@ -332,9 +351,10 @@ class ShortestPaths:
                     right, right_i, right_v = apex, apex_i, left_v
                     i = apex_i + 1
                     continue
-            # tighten the left side
-            if _turn(ax, ay, left, new_left) <= 0:
-                if left == apex or _turn(ax, ay, right, new_left) > 0:
+            # tighten the left side: new_left not to the left of the apex→left ray
+            nx, ny = new_left[0] - ax, new_left[1] - ay
+            if (left[0] - ax) * ny - (left[1] - ay) * nx <= 0:
+                if left == apex or (right[0] - ax) * ny - (right[1] - ay) * nx > 0:
                     left, left_i, left_v = new_left, i, new_left_v
                 else:
                     if right_i == last_gate:
@@ -377,31 +397,40 @@ class ShortestPaths:
 
     def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
-        path, source, target), or None if the path comes to touch the vertex `avoid`."""
+        path, source, target), or None if the path comes to touch the vertex `avoid`.
+
+        Every reroute must shorten the path. One that does not (a far-side angle misread where
+        bends crowd together) is undone and its vertices are left as they are, so the loop
+        cannot cycle."""
         mesh = self.mesh
+        kept, settled = None, set()
         for _ in range(max_reroutes):
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve)
             path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
+            length = sum(math.dist(a[0], b[0]) for a, b in zip(path[:-1], path[1:]))
+            if kept is not None and length >= kept[0] * (1 - 1e-15):
+                settled.update(vertex for _, _, _, vertex in changes)
+                length, sleeve, corners, portals, path, source, target = kept
+            if any(vertex == avoid for _, vertex, _ in path[1:-1]):
+                return None
+            kept = (length, sleeve, corners, portals, path, source, target)
             # reroute round every bend that is not locally shortest at once (their runs do not
             # overlap), then unfold again
             changes, reach = [], -1
             for k in range(1, len(path) - 1):
                 vertex = path[k][1]
-                if vertex == avoid:
-                    return None
-                if vertex < 0 or mesh.topology.is_boundary_vertex[vertex]:
+                if vertex < 0 or vertex in settled or mesh.topology.is_boundary_vertex[vertex]:
                     continue
                 far, first, last = self._far_side_angle(sleeve, corners, path, k)
                 if far < math.pi - ANGLE_SLACK and first > reach:
                     way = self._way_round(sleeve, first, last, vertex)
                     if way is not None:
-                        changes.append((first, last, way))
+                        changes.append((first, last, way, vertex))
                         reach = last
             if not changes:
-                length = sum(float(np.linalg.norm(b[0] - a[0])) for a, b in zip(path[:-1], path[1:]))
-                return length, sleeve, corners, portals, path, source, target
-            sleeve = self._replaced(sleeve, changes)
+                return kept
+            sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
     def _other_classes(self, best):
@@ -504,18 +533,19 @@ class ShortestPaths:
         """Cut the 2D path into one straight piece per sleeve triangle, in its barycentrics: the
         path bends only at vertices, which sit on portals, so inside a triangle it is straight."""
         mesh = self.mesh
-        stations = [path[0][0]]
-        segment = 0
-        for j, (_, _, left, right) in enumerate(portals):
-            while segment + 1 < len(path) - 1 and path[segment + 1][2] <= j:
-                segment += 1
-            point, vertex, index = path[segment]
-            if vertex >= 0 and index == j:
-                stations.append(point)          # the path bends at this portal's end point
-            else:
-                stations.append(_crossing(point, path[segment + 1][0], left, right))
-        stations.append(path[-1][0])
-        stations = np.array(stations)
+        points = np.array([point for point, _, _ in path])
+        bends = np.array([index for _, _, index in path[1:-1]], dtype=np.int64)
+        j = np.arange(len(portals))
+        segment = np.searchsorted(bends, j, side="right")        # path segment across portal j
+        stations = np.empty((len(portals) + 2, 2))
+        stations[0], stations[-1] = points[0], points[-1]
+        if len(portals):
+            left = np.array([portal[2] for portal in portals])
+            right = np.array([portal[3] for portal in portals])
+            crossing = _crossings(points[segment], points[segment + 1], left, right)
+            # where the path bends at this portal's end point, the station is that point
+            at_bend = (segment > 0) & (bends[np.maximum(segment - 1, 0)] == j) if len(bends) else np.zeros(len(j), bool)
+            stations[1:-1] = np.where(at_bend[:, None], points[segment], crossing)
         starts = _barycentric_many(corners, stations[:-1])
         ends = _barycentric_many(corners, stations[1:])
         starts[0], ends[-1] = source[1:], target[1:]
@@ -533,11 +563,6 @@ def _cross(u, v):
     return float(u[0] * v[1] - u[1] * v[0])
 
 
-def _turn(ax, ay, b, c):
-    """cross(b − a, c − a): positive when c lies to the left of the ray from a through b."""
-    return (b[0] - ax) * (c[1] - ay) - (b[1] - ay) * (c[0] - ax)
-
-
 def _apex(p, q, to_p, to_q, behind):
     """The third corner r with |r − p| = to_p and |r − q| = to_q, on the far side of pq from `behind`."""
     bx, by = q[0] - p[0], q[1] - p[1]
@@ -552,6 +577,12 @@ def _apex(p, q, to_p, to_q, behind):
     return (p[0] + along * ux - height * uy, p[1] + along * uy + height * ux)
 
 
+def _run_starts(values):
+    """For each entry, the index where its run of equal consecutive values starts."""
+    change = np.concatenate([[True], values[1:] != values[:-1]])
+    return np.maximum.accumulate(np.where(change, np.arange(len(values)), 0))
+
+
 def _distance_to_polyline(point, polyline):
     """Smallest distance from a 2D point to a 2D polyline (k, 2)."""
     a, b = polyline[:-1], polyline[1:]
@@ -561,17 +592,15 @@ def _distance_to_polyline(point, polyline):
     return float(np.min(np.linalg.norm(a + s[:, None] * edge - point, axis=1)))
 
 
-def _crossing(a, b, left, right):
-    """Where segment a→b meets the portal left→right (clamped onto the portal)."""
-    left, right = np.asarray(left), np.asarray(right)
-    edge = right - left
-    direction = b - a
-    denominator = _cross(direction, edge)
-    if abs(denominator) < 1e-300:
-        return a
-    s = _cross(direction, a - left) / denominator
-    s = min(max(s, 0.0), 1.0)
-    return left + s * edge
+def _crossings(a, b, left, right):
+    """Where segments a→b (k, 2) meet the portals left→right (k, 2), clamped onto the portals."""
+    edge, direction = right - left, b - a
+    denominator = direction[:, 0] * edge[:, 1] - direction[:, 1] * edge[:, 0]
+    offset = a - left
+    numerator = direction[:, 0] * offset[:, 1] - direction[:, 1] * offset[:, 0]
+    parallel = np.abs(denominator) < 1e-300
+    s = np.clip(numerator / np.where(parallel, 1.0, denominator), 0.0, 1.0)
+    return np.where(parallel[:, None], a, left + s[:, None] * edge)
 
 
 def _barycentric_many(corners, points):
