@@ -1,6 +1,7 @@
 """Render the demo figures headlessly: a Bézier curve on S² with its control polygon, a Bézier
-curve of diffusion tensors in SPD(3) drawn as ellipsoids (Fig. 3 of the paper), and a canal and a
-ruled surface (Examples 20 and 21).
+curve of diffusion tensors in SPD(3) drawn as ellipsoids (Fig. 3 of the paper), a canal and a
+ruled surface (Examples 20 and 21), and curves on a sculpted mesh by shortest, straightest and
+tangent-projection geodesics (Fig. 4 and 5) with a tube along one of them.
 
     python dev/render_demo.py [--output out] [--resolution 960 640]
 """
@@ -150,6 +151,49 @@ def surfaces_figure(path, resolution):
     return render(path, resolution)
 
 
+def add_mesh_curve(mesh_obj, positions, rgb, **options):
+    """A curve on `mesh_obj` through the surface points nearest `positions` (its local space)."""
+    bpy.context.view_layer.objects.active = mesh_obj
+    picked = [{"name": f"p{i}", "co": tuple(p)} for i, p in enumerate(positions)]
+    bpy.ops.mbezier.add_mesh_curve(picked=picked, **options)
+    curve = bpy.context.active_object
+    set_material(curve, material(f"Curve {rgb}", rgb))
+    return curve
+
+
+def sculpt_figure(path, resolution):
+    """Curves on a bumpy sculpt-like sphere (a Displace modifier on an icosphere): one control
+    polygon joined by the shortest, straightest and tangent-projection geodesics (nearly the same
+    curve here), and a closed C¹ chain drawn as a canal tube."""
+    sandbox.fresh_scene()
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=6, radius=1.0)
+    sculpt = bpy.context.active_object
+    for polygon in sculpt.data.polygons:
+        polygon.use_smooth = True
+    texture = bpy.data.textures.new("Bumps", 'CLOUDS')
+    texture.noise_scale = 0.45
+    displace = sculpt.modifiers.new("Displace", 'DISPLACE')
+    displace.texture, displace.strength, displace.mid_level = texture, 0.25, 0.5
+    set_material(sculpt, material("Clay", (0.78, 0.74, 0.7)))
+    around = np.array([(-0.42, -1.0, 0.2), (-0.2, -1.0, 0.68), (0.2, -1.0, 0.12), (0.42, -1.0, 0.6)])
+    colours = {'SHORTEST': (0.85, 0.18, 0.12), 'STRAIGHTEST': (0.15, 0.3, 0.75), 'TANGENT_PROJECTION': (0.2, 0.6, 0.3)}
+    for geodesic, rgb in colours.items():
+        add_mesh_curve(sculpt, around, rgb, geodesic=geodesic, samples=160, offset=0.01, bevel_depth=0.01)
+    for i, point in enumerate(bpy.context.active_object.manifold_bezier.controls):
+        dot = uv_sphere(f"p{i}", 0.04, tuple(point.co), 24, 12)
+        set_material(dot, material("Control", (0.1, 0.1, 0.1)))
+    # a closed C¹ chain of two cubic segments below, drawn as a canal tube around it
+    angles = np.linspace(0, 2 * np.pi, 7)[:-1]
+    ring = np.stack([0.42 * np.cos(angles), -np.ones(6), 0.3 * np.sin(angles) - 0.45], axis=1)
+    loop = add_mesh_curve(sculpt, ring, (0.9, 0.6, 0.2), layout='C1', cyclic=True, samples=64, offset=0.03)
+    bpy.context.view_layer.objects.active = loop
+    bpy.ops.mbezier.add_surface(kind='CANAL', along_curve=True, radius=0.03, sides=24)
+    set_material(bpy.context.active_object, material("Tube", (0.95, 0.65, 0.2)))
+    loop.hide_render = True
+    look_from((0.3, -4.4, 0.6), target=(0.0, 0.0, 0.0), lens=48)
+    return render(path, resolution)
+
+
 def render_demo(output_dir, resolution=(960, 640)):
     """Render every demo figure into `output_dir`; returns the PNG paths."""
     os.makedirs(output_dir, exist_ok=True)
@@ -157,7 +201,8 @@ def render_demo(output_dir, resolution=(960, 640)):
         sandbox.enable()
     return [sphere_figure(os.path.join(output_dir, "sphere_bezier.png"), resolution),
             spd_figure(os.path.join(output_dir, "spd_ellipsoids.png"), resolution),
-            surfaces_figure(os.path.join(output_dir, "surfaces.png"), resolution)]
+            surfaces_figure(os.path.join(output_dir, "surfaces.png"), resolution),
+            sculpt_figure(os.path.join(output_dir, "curves_on_a_sculpt.png"), resolution)]
 
 
 def main(argv=None):

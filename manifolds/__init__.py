@@ -18,10 +18,11 @@ from .rotations import Rotations
 from .space import Space
 from .spd import SPD, InvertibleMatrices
 from .sphere import Sphere
+from . import splines
 
 __all__ = [
     "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "bernstein_basis", "bezier",
     "c1_segments", "composite", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
     "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
-    "SPD", "InvertibleMatrices", "Sphere", "tolerances",
+    "SPD", "InvertibleMatrices", "Sphere", "splines", "tolerances",
 ]

@@ -2,21 +2,29 @@
 
 import bpy
 
-from . import sphere_curves, surfaces
+from . import mesh_curves, sphere_curves, surfaces
 
-classes = sphere_curves.classes + surfaces.classes
+classes = sphere_curves.classes + mesh_curves.classes + surfaces.classes
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
+MENUS = ((bpy.types.VIEW3D_MT_curve_add, sphere_curves.draw_add_menu),
+         (bpy.types.VIEW3D_MT_curve_add, mesh_curves.draw_add_menu),
+         (bpy.types.VIEW3D_MT_edit_mesh_vertices, mesh_curves.draw_vertex_menu),
+         (bpy.types.VIEW3D_MT_mesh_add, surfaces.draw_add_menu))
+HANDLERS = (surfaces.follow_sources, mesh_curves.follow_meshes)
 
 
 def register():
     _register_classes()
-    bpy.types.VIEW3D_MT_curve_add.append(sphere_curves.draw_add_menu)
-    bpy.types.VIEW3D_MT_mesh_add.append(surfaces.draw_add_menu)
-    bpy.app.handlers.depsgraph_update_post.append(surfaces.follow_sources)
+    for menu, draw in MENUS:
+        menu.append(draw)
+    bpy.app.handlers.depsgraph_update_post.extend(HANDLERS)
+    mesh_curves.add_overlay()
 
 
 def unregister():
-    bpy.app.handlers.depsgraph_update_post.remove(surfaces.follow_sources)
-    bpy.types.VIEW3D_MT_mesh_add.remove(surfaces.draw_add_menu)
-    bpy.types.VIEW3D_MT_curve_add.remove(sphere_curves.draw_add_menu)
+    mesh_curves.remove_overlay()
+    for handler in HANDLERS:
+        bpy.app.handlers.depsgraph_update_post.remove(handler)
+    for menu, draw in reversed(MENUS):
+        menu.remove(draw)
     _unregister_classes()

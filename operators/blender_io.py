@@ -103,7 +103,7 @@ def object_scales(objects):
 
 def curve_points(obj):
     """World-space positions (k, 3) of the points of a Curve object's first spline (its polyline:
-    the points of a poly or NURBS spline, the knots of a Bézier spline)."""
+    the points of a poly or NURBS spline, the knots of a Bézier spline; a cyclic one closed)."""
     if obj.type != 'CURVE' or not obj.data.splines:
         return np.zeros((0, 3))
     spline = obj.data.splines[0]
@@ -115,5 +115,42 @@ def curve_points(obj):
         flat = np.empty(len(spline.points) * 4)
         spline.points.foreach_get("co", flat)
         local = flat.reshape(-1, 4)[:, :3]
+    if spline.use_cyclic_u and len(local) > 2:
+        local = np.concatenate([local, local[:1]])          # a closed spline ends where it starts
+    return to_world(obj, local)
+
+
+def mesh_triangles(obj, depsgraph):
+    """The evaluated mesh of `obj` (modifiers applied) in its local space: vertex positions
+    (V, 3) and loop triangles (T, 3) with the polygon each came from (T,)."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        mesh.calc_loop_triangles()
+        vertices = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
+        mesh.vertices.foreach_get("co", vertices)
+        triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
+        mesh.loop_triangles.foreach_get("vertices", triangles)
+        polygons = np.empty(len(mesh.loop_triangles), dtype=np.int64)
+        mesh.loop_triangles.foreach_get("polygon_index", polygons)
+    finally:
+        evaluated.to_mesh_clear()
+    return vertices.reshape(-1, 3), triangles.reshape(-1, 3), polygons
+
+
+def vertex_positions(mesh, indices):
+    """Local positions (k, 3) of the vertices `indices` of a Mesh datablock."""
+    flat = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
+    mesh.vertices.foreach_get("co", flat)
+    return flat.reshape(-1, 3)[np.asarray(indices, dtype=np.int64)]
+
+
+def to_local(obj, points):
+    """World positions (k, 3) in `obj`'s local space."""
+    inverse = np.array(obj.matrix_world.inverted())
+    return np.asarray(points, dtype=np.float64) @ inverse[:3, :3].T + inverse[:3, 3]
+
+
+def to_world(obj, points):
     matrix = np.array(obj.matrix_world)
-    return local @ matrix[:3, :3].T + matrix[:3, 3]
+    return np.asarray(points, dtype=np.float64) @ matrix[:3, :3].T + matrix[:3, 3]

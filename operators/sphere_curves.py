@@ -126,27 +126,8 @@ class MBEZIER_OT_add_sphere_curve(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
-    """Re-evaluate the active Manifold Bézier curve from its stored settings"""
-    bl_idname = "mbezier.rebuild_curve"
-    bl_label = "Rebuild Curve"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    @classmethod
-    def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind == 'SPHERE'
-
-    def execute(self, context):
-        error = rebuild(context.active_object)
-        if error:
-            self.report({'ERROR'}, error)
-            return {'CANCELLED'}
-        return {'FINISHED'}
-
-
 def draw_add_menu(menu, context):
     menu.layout.operator(MBEZIER_OT_add_sphere_curve.bl_idname, icon='SPHERE')
 
 
-classes = (MBEZIER_OT_add_sphere_curve, MBEZIER_OT_rebuild_curve)
+classes = (MBEZIER_OT_add_sphere_curve,)

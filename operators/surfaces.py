@@ -34,6 +34,7 @@ def build(kind, centres, scales, directions, radius, samples, sides, caps, s_min
             raise manifolds.ManifoldError("spine curve: needs a spline of at least two points")
         grid = surfaces.canal_along(spine, radius, sides)
         closed, readout = True, 0.0
+        caps = caps and not np.allclose(spine[0], spine[-1])      # a closed spine makes a ring
     elif kind == 'CANAL':
         if sides < 3:
             raise manifolds.ManifoldError(f"sides: a canal surface needs at least 3 sides, got {sides}")
@@ -181,6 +182,15 @@ def follow_sources(scene, depsgraph):
         spine = settings.spine
         follows_spine = spine is not None and (spine in reshaped or spine.data in reshaped)
         if follows_spine or any(source is not None and source in moved for source in _sources(settings)):
+            rebuild(obj)
+
+
+def rebuild_along(spine, objects):
+    """Rebuild the surfaces among `objects` that run along the curve `spine` (for changes made
+    inside a depsgraph handler, which the depsgraph does not report again)."""
+    for obj in objects:
+        settings = getattr(obj, "manifold_bezier_surface", None)
+        if settings is not None and settings.kind != 'NONE' and settings.spine == spine and not settings.building:
             rebuild(obj)
 
 

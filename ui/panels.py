@@ -23,6 +23,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
+        layout.operator("mbezier.draw_on_mesh", icon='GREASEPENCIL')
+        layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
         layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
@@ -34,10 +36,21 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
             return
         obj = context.active_object
         layout.use_property_split = True
-        layout.prop(settings, "segment")
+        if settings.kind == 'MESH':
+            layout.prop(settings, "mesh")
+            layout.prop(settings, "geodesic")
+        else:
+            layout.prop(settings, "segment")
         layout.prop(settings, "evaluation")
         layout.prop(settings, "depth" if settings.evaluation == 'SUBDIVISION' else "samples")
-        layout.prop(settings, "radius")
+        if settings.kind == 'MESH':
+            layout.prop(settings, "layout")
+            if settings.layout != 'SINGLE':
+                layout.prop(settings, "degree")
+            layout.prop(settings, "cyclic")
+            layout.prop(settings, "offset")
+        else:
+            layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
         if settings.status:
             layout.label(text=settings.status, icon='ERROR')
@@ -52,9 +65,14 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
         return managed(context, 'CURVE', "manifold_bezier") is not None
 
     def draw(self, context):
+        settings = context.active_object.manifold_bezier
         column = self.layout.column(align=True)
-        for index, point in enumerate(context.active_object.manifold_bezier.controls):
-            column.prop(point, "co", text=f"p{index}")
+        for index, point in enumerate(settings.controls):
+            row = column.row(align=True)
+            row.prop(point, "co", text=f"p{index}")
+            if settings.kind == 'MESH':
+                row.operator("mbezier.insert_control", text="", icon='ADD').index = index
+                row.operator("mbezier.delete_control", text="", icon='X').index = index
         self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
 
 

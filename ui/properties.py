@@ -4,8 +4,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
-from ..operators import surfaces
-from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, rebuild
+from ..operators import mesh_curves, surfaces
+from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS
 
 
 def _rebuilder(settings_name, rebuild_object):
@@ -19,19 +19,33 @@ def _rebuilder(settings_name, rebuild_object):
     return update
 
 
-_rebuild = _rebuilder("manifold_bezier", rebuild)
+_rebuild = _rebuilder("manifold_bezier", mesh_curves.rebuild_curve)
 
 
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
-    co: FloatVectorProperty(name="Direction", size=3, subtype='XYZ', update=_rebuild,
-                            description="Control point direction (normalised onto the sphere)")
+    co: FloatVectorProperty(name="Point", size=3, subtype='XYZ', update=_rebuild,
+                            description="On a sphere curve, the direction (normalised onto the sphere); on a "
+                                        "mesh, the position in the mesh's space (moved onto its surface)")
+    # where a control point on a mesh is bound: a triangle of the evaluated mesh and barycentrics
+    triangle: IntProperty(default=-1, options={'HIDDEN'})
+    barycentric: FloatVectorProperty(size=3, options={'HIDDEN'})
 
 
 class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     kind: EnumProperty(name="Kind", items=(
         ('NONE', "None", "Not a Manifold Bézier curve"),
         ('SPHERE', "Sphere", "A Bézier curve on the sphere S²"),
+        ('MESH', "Mesh", "A Bézier curve on the surface of a mesh"),
     ), default='NONE')
+    mesh: PointerProperty(name="Mesh", type=bpy.types.Object, update=_rebuild,
+                          poll=lambda self, obj: obj.type == 'MESH',
+                          description="The mesh whose surface the curve lies on")
+    geodesic: EnumProperty(name="Geodesic", items=mesh_curves.GEODESIC_ITEMS, default='SHORTEST', update=_rebuild)
+    layout: EnumProperty(name="Layout", items=mesh_curves.LAYOUT_ITEMS, default='SINGLE', update=_rebuild)
+    degree: IntProperty(name="Segment Degree", default=3, min=1, max=12, update=_rebuild)
+    cyclic: BoolProperty(name="Closed", default=False, update=_rebuild)
+    offset: FloatProperty(name="Normal Offset", default=0.0, subtype='DISTANCE', soft_min=-1.0, soft_max=1.0,
+                          update=_rebuild, description="Lift the curve off the surface along its smooth normal")
     segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC', update=_rebuild)
     evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT', update=_rebuild)
     samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild)

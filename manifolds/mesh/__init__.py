@@ -1,6 +1,7 @@
-"""Polyhedral surfaces as manifolds: surface points, shortest geodesics."""
+"""Polyhedral surfaces as manifolds: surface points, shortest and straightest geodesics, curves."""
 
+from . import curves
 from .shortest import GeodesicPath, ShortestPaths
 from .surface import MeshSurface
 
-__all__ = ["GeodesicPath", "MeshSurface", "ShortestPaths"]
+__all__ = ["GeodesicPath", "MeshSurface", "ShortestPaths", "curves"]

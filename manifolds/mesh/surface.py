@@ -130,6 +130,25 @@ class MeshSurface(Space):
         return self.surface_points(corner // 3, bary)
 
     @cached_property
+    def vertex_normals(self):
+        """Unit normals (V, 3) at the (welded) vertices: sums of the area-weighted face normals
+        around each vertex, as Blender's smooth shading does."""
+        sums = np.zeros_like(self.vertices)
+        weighted = self.normal * self.area[:, None]
+        for corner in range(3):
+            np.add.at(sums, self.triangles[:, corner], weighted)
+        length = np.linalg.norm(sums, axis=1, keepdims=True)
+        return np.where(length > 0, sums / np.where(length > 0, length, 1.0), 0.0)
+
+    def normals_at(self, points):
+        """Smooth unit normals (..., 3) at surface points: the vertex normals interpolated with the
+        barycentric coordinates (the face normal where they cancel)."""
+        triangle, bary = self.split(points)
+        mixed = np.einsum("...i,...ij->...j", bary, self.vertex_normals[self.triangles[triangle]])
+        length = np.linalg.norm(mixed, axis=-1, keepdims=True)
+        return np.where(length > 1e-12, mixed / np.where(length > 1e-12, length, 1.0), self.normal[triangle])
+
+    @cached_property
     def grid(self):
         return TriangleGrid(self.vertices, self.triangles)
 

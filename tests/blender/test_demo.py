@@ -8,7 +8,8 @@ import render_demo
 
 def test_demo_figures_render(addon, tmp_path):
     paths = render_demo.render_demo(str(tmp_path), resolution=(160, 120))
-    assert [p.rsplit("/", 1)[-1] for p in paths] == ["sphere_bezier.png", "spd_ellipsoids.png", "surfaces.png"]
+    assert [p.rsplit("/", 1)[-1] for p in paths] == ["sphere_bezier.png", "spd_ellipsoids.png", "surfaces.png",
+                                                        "curves_on_a_sculpt.png"]
     for path in paths:
         image = bpy.data.images.load(path)
         assert tuple(image.size) == (160, 120)

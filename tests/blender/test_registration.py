@@ -14,10 +14,17 @@ def registered(classes):
 
 
 def hooks():
-    """How many draw functions the two Add menus have, and depsgraph handlers."""
+    """How many draw functions the two Add menus and the Edit Mode Vertex menu have, and
+    depsgraph handlers."""
     return (len(bpy.types.VIEW3D_MT_curve_add._dyn_ui_initialize()),
             len(bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()),
+            len(bpy.types.VIEW3D_MT_edit_mesh_vertices._dyn_ui_initialize()),
             len(bpy.app.handlers.depsgraph_update_post))
+
+
+#: What the extension adds to each of `hooks()`: sphere and mesh curves in Add > Curve, surfaces in
+#: Add > Mesh, a curve through the selection in Vertex, the surfaces' and the mesh curves' handlers.
+OURS = (2, 1, 1, 2)
 
 
 def test_disable_removes_everything_and_enable_restores_it(addon):
@@ -32,7 +39,7 @@ def test_disable_removes_everything_and_enable_restores_it(addon):
         assert not hasattr(bpy.types, "MBEZIER_OT_add_sphere_curve")
         assert not hasattr(bpy.types.Object, "manifold_bezier")
         assert not hasattr(bpy.types.Object, "manifold_bezier_surface")
-        assert hooks() == tuple(count - 1 for count in enabled_hooks)
+        assert hooks() == tuple(count - ours for count, ours in zip(enabled_hooks, OURS))
         assert sandbox.MODULE not in bpy.context.preferences.addons
     finally:
         addon = sandbox.enable()

@@ -1,0 +1,72 @@
+"""Curves on a mesh surface: control points bound to the surface, then one spline through the
+engine with the chosen geodesic (Fig. 4 and 5 of the paper), lifted along the surface normal."""
+
+import hashlib
+
+import numpy as np
+
+from .. import splines
+from ..errors import ManifoldError
+
+GEODESICS = ("SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
+
+
+def fingerprint(vertices, triangles):
+    """A short digest of a mesh's positions and triangles: equal digests, equal surfaces."""
+    digest = hashlib.blake2b(digest_size=16)
+    for array in (np.ascontiguousarray(vertices, dtype=np.float64), np.ascontiguousarray(triangles, dtype=np.int64)):
+        digest.update(str(array.shape).encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
+def geodesic_function(surface, geodesic):
+    """The basic function Φ of a mesh surface for a geodesic kind."""
+    if geodesic not in GEODESICS:
+        raise ManifoldError(f"geodesic: expected one of {', '.join(GEODESICS)}, got {geodesic!r}")
+    return {"SHORTEST": surface.geodesic, "STRAIGHTEST": surface.straightest_geodesic,
+            "TANGENT_PROJECTION": surface.tangent_projection}[geodesic]
+
+
+def bind(surface, positions, points=None, tolerance=None):
+    """Surface points (k, 4) for control points given as positions (k, 3) and, where known, the
+    surface points they were bound to before (k, 4) or None.
+
+    A stored surface point is kept where it still lies on this surface at its position (the same
+    mesh, the point not moved); every other control rebinds to the surface point nearest its
+    position (after a sculpt, an edit, a modifier change, or a moved control)."""
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    tolerance = 1e-6 * surface.scale if tolerance is None else tolerance
+    bound = np.empty((len(positions), 4))
+    stale = np.ones(len(positions), dtype=bool)
+    if points is not None:
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 4)
+        triangle = points[:, 0]
+        usable = (triangle == np.round(triangle)) & (triangle >= 0) & (triangle < len(surface.triangles))
+        usable &= np.abs(points[:, 1:].sum(axis=1) - 1.0) < 1e-9
+        if usable.any():
+            moved = np.linalg.norm(surface.positions(points[usable]) - positions[usable], axis=1)
+            keep = np.flatnonzero(usable)[moved <= tolerance]
+            bound[keep], stale[keep] = points[keep], False
+    if stale.any():
+        bound[stale] = surface.closest_points(positions[stale])[0]
+    return bound
+
+
+def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degree=3, cyclic=False,
+                   evaluation="DIRECT", samples=64, depth=6, offset=0.0):
+    """A curve on the surface from control surface points (k, 4).
+
+    Returns (positions (K, 3) lifted by `offset` along the smooth normal, surface points (K, 4),
+    control polygon positions (S, n + 1, 3) as used, with C¹ handles mirrored)."""
+    controls = surface.check(controls, "control points")
+    if len(controls) < 2:
+        raise ManifoldError(f"control points: need at least two, got {len(controls)}")
+    surface.same_component(controls)
+    phi = geodesic_function(surface, geodesic)
+    segments = splines.spline_segments(surface, controls, layout, degree, cyclic)
+    points = splines.evaluate(phi, segments, evaluation, samples, depth)
+    positions = surface.positions(points)
+    if offset:
+        positions = positions + float(offset) * surface.normals_at(points)
+    return positions, points, surface.positions(segments)
