@@ -111,6 +111,8 @@ def rebuild(obj, depsgraph=None):
         window_manager.progress_end()
     store_controls(settings, surface, controls)
     write_curve(obj, positions, settings.cyclic)
+    if obj.parent != mesh_obj:
+        obj.parent = mesh_obj                       # another mesh was picked in the panel
     settings.status = ""
     return ""
 

@@ -290,36 +290,39 @@ class ShortestPaths:
         the plane are the prefix compositions of those motions (as complex numbers z ↦ a z + b:
         a cumulative product and a cumulative sum), so no loop runs over the triangles."""
         sleeve = np.asarray(sleeve, dtype=np.int64)
-        length = self.mesh.edge_length.reshape(-1, 3)[sleeve]          # |01|, |12|, |20|
-        a, b, c = length.T
+        n = len(sleeve)
+        a, b, c = self.mesh.edge_length.reshape(-1, 3)[sleeve].T           # |01|, |12|, |20|
         x = (a * a + c * c - b * b) / np.where(a > 0, 2 * a, 1.0)
-        local = np.stack([np.zeros(len(sleeve)), a, x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))], axis=1)
-        if len(sleeve) == 1:
-            return np.stack([local.real, local.imag], axis=-1), []
+        local = np.zeros((n, 3), dtype=np.complex128)
+        local[:, 1] = a
+        local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
+        if n == 1:
+            return local.view(np.float64).reshape(n, 3, 2), []
         half = self._shared_half_edges(sleeve)
         k = half % 3
         kt = self.topo.twin[half] % 3
-        rows = np.arange(len(half))
-        before, after = local[:-1], local[1:]
-        p, q = before[rows, k], before[rows, (k + 1) % 3]           # the shared edge, in t's placement
-        p_next, q_next = after[rows, (kt + 1) % 3], after[rows, kt]  # the same two vertices in u's
+        flat, base = local.ravel(), 3 * np.arange(n - 1)
+        p, q = flat[base + k], flat[base + (k + 1) % 3]                  # the shared edge, in t's placement
+        p_next, q_next = flat[base + 3 + (kt + 1) % 3], flat[base + 3 + kt]   # the same vertices in u's
         turn = (q - p) * np.conj(q_next - p_next)
         modulus = np.abs(turn)
-        turn = np.where(modulus > 0, turn / np.where(modulus > 0, modulus, 1.0), 1.0)
-        shift = p - turn * p_next
-        rotation = np.concatenate([[1.0 + 0j], np.cumprod(turn)])
-        offset = np.concatenate([[0j], np.cumsum(rotation[:-1] * shift)])
+        turn = np.divide(turn, modulus, out=np.ones_like(turn), where=modulus > 0)
+        rotation, offset = np.ones(n, dtype=np.complex128), np.zeros(n, dtype=np.complex128)
+        np.cumprod(turn, out=rotation[1:])
+        np.cumsum(rotation[:-1] * (p - turn * p_next), out=offset[1:])
         placed = rotation[:, None] * local + offset[:, None]
-        corners = np.stack([placed.real, placed.imag], axis=-1)
+        corners = placed.view(np.float64).reshape(n, 3, 2)
         # triangles are counter-clockwise, so crossing t's edge k → k + 1 has corner k + 1 on the left
-        triangles = self.mesh.triangles[sleeve[:-1]]
-        left_v, right_v = triangles[rows, (k + 1) % 3], triangles[rows, k]
+        corner_vertex = self.mesh.triangles.ravel()
+        left_v, right_v = corner_vertex[3 * sleeve[:-1] + (k + 1) % 3], corner_vertex[3 * sleeve[:-1] + k]
         # the funnel compares points for equality: a vertex on consecutive portals gets the
         # coordinates of its first placement in the run, not each triangle's rounding
-        left = corners[_run_starts(left_v) + 1, kt[_run_starts(left_v)]]
-        right = corners[_run_starts(right_v) + 1, (kt[_run_starts(right_v)] + 1) % 3]
-        portals = list(zip(left_v.tolist(), right_v.tolist(),
-                           map(tuple, left.tolist()), map(tuple, right.tolist())))
+        first_left, first_right = _run_starts(left_v), _run_starts(right_v)
+        placed = placed.ravel()
+        left = placed[3 * (first_left + 1) + kt[first_left]]
+        right = placed[3 * (first_right + 1) + (kt[first_right] + 1) % 3]
+        portals = list(zip(left_v.tolist(), right_v.tolist(), zip(left.real.tolist(), left.imag.tolist()),
+                           zip(right.real.tolist(), right.imag.tolist())))
         return corners, portals
 
     def funnel(self, start, end, portals):
@@ -438,8 +441,10 @@ class ShortestPaths:
         be shorter. Keeps the shortest found.
 
         Unfolded around a vertex w of angle defect δ = 2π − Θ(w), the other way round w reaches
-        the end point turned by δ about w, so a second straight path can only exist when w lies
-        within about |δ| · L of the path (L its length): only such vertices are tried."""
+        the end point turned by δ about w. That moves the straight line from the start, where it
+        passes w, by at most |δ| · a · b / L (a, b the distances from w to the ends, L the
+        length), so a second straight path can only exist when w lies about that close to the
+        path: only such vertices are tried, with a margin of 1.5."""
         mesh = self.mesh
         improved = True
         while improved:
@@ -456,7 +461,9 @@ class ShortestPaths:
                     continue
                 defect = 2 * math.pi - mesh.angle_sum[vertex]
                 j0, k0 = places[0]
-                if _distance_to_polyline(corners[j0, k0], polyline) > 1.5 * abs(defect) * length:
+                here = corners[j0, k0]
+                lever = math.dist(here, polyline[0]) * math.dist(here, polyline[-1]) / max(length, 1e-300)
+                if _distance_to_polyline(here, polyline) > 1.5 * abs(defect) * lever:
                     continue
                 indices = [j for j, _ in places]
                 if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:

@@ -386,3 +386,14 @@ def test_a_tube_along_a_closed_curve_is_a_ring_without_caps(torus):
     (tube,) = set(bpy.data.objects) - before
     rows = len(curve_points(loop)) + 1                     # the closing point repeats the first
     assert len(tube.data.vertices) == rows * 8 and len(tube.data.polygons) == (rows - 1) * 8
+
+
+def test_picking_another_mesh_moves_the_curve_onto_it(torus):
+    ring_empties(torus, 4)
+    obj = add_curve(samples=9)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=1.3)
+    ball = bpy.context.active_object
+    obj.manifold_bezier.mesh = ball
+    assert obj.parent == ball and obj.manifold_bezier.status == ""
+    _, gaps = evaluated_surface(ball).closest_points(curve_points(obj))
+    assert gaps.max() < 1e-6
