@@ -138,13 +138,6 @@ def mesh_triangles(obj, depsgraph):
     return vertices.reshape(-1, 3), triangles.reshape(-1, 3), polygons
 
 
-def vertex_positions(mesh, indices):
-    """Local positions (k, 3) of the vertices `indices` of a Mesh datablock."""
-    flat = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
-    mesh.vertices.foreach_get("co", flat)
-    return flat.reshape(-1, 3)[np.asarray(indices, dtype=np.int64)]
-
-
 def to_local(obj, points):
     """World positions (k, 3) in `obj`'s local space."""
     inverse = np.array(obj.matrix_world.inverted())

@@ -406,7 +406,7 @@ class ShortestPaths:
         bends crowd together) is undone and its vertices are left as they are, so the loop
         cannot cycle."""
         mesh = self.mesh
-        kept, settled = None, set()
+        kept, settled, changes = None, set(), []
         for _ in range(max_reroutes):
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve)
@@ -568,20 +568,6 @@ class ShortestPaths:
 
 def _cross(u, v):
     return float(u[0] * v[1] - u[1] * v[0])
-
-
-def _apex(p, q, to_p, to_q, behind):
-    """The third corner r with |r − p| = to_p and |r − q| = to_q, on the far side of pq from `behind`."""
-    bx, by = q[0] - p[0], q[1] - p[1]
-    length = math.hypot(bx, by)
-    if length == 0:
-        return p
-    along = (to_p * to_p - to_q * to_q + length * length) / (2 * length)
-    height = math.sqrt(max(to_p * to_p - along * along, 0.0))
-    ux, uy = bx / length, by / length
-    if bx * (behind[1] - p[1]) - by * (behind[0] - p[0]) > 0:
-        height = -height
-    return (p[0] + along * ux - height * uy, p[1] + along * uy + height * ux)
 
 
 def _run_starts(values):
