@@ -77,7 +77,11 @@ def split_segment(phi, controls, layout, degree, index, cyclic=False):
     """Insert control points without changing the layout's rules: in a chain, the segment holding
     control `index` is cut in two at its middle by de Casteljau subdivision (2n + 1 points for its
     n + 1); in a single curve, the Φ-midpoint of p_index and p_index+1 is inserted after p_index.
-    Returns the new control points (N', *S)."""
+    Returns the new control points (N', *S).
+
+    In a C⁰ chain the curve stays the same (exactly in R^m). In a C¹ chain each half runs at half
+    the speed of the whole, so the rule of equal speeds at joins moves the first half's start
+    handle (and the next segment's, mirrored from the second half): those pieces change shape."""
     controls = phi.space.check(controls, "control points")
     count = len(controls)
     if not 0 <= index < count:
@@ -88,7 +92,8 @@ def split_segment(phi, controls, layout, degree, index, cyclic=False):
         return np.concatenate([controls[:index + 1], middle[None], controls[index + 1:]])
     rows = segment_indices(count, layout, degree, cyclic)
     j = min(index // int(degree), len(rows) - 1)
-    left, right = subdivide(phi, controls[rows[j]], 0.5)
+    # split the polygon the curve uses (in a C¹ chain, with its mirrored handle)
+    left, right = subdivide(phi, spline_segments(phi.space, controls, layout, degree, cyclic)[j], 0.5)
     pieces = np.concatenate([left, right[1:]])          # 2n + 1 points, ends unchanged
     head = controls[:rows[j][0]]
     tail = controls[rows[j][0] + int(degree) + 1:] if rows[j][-1] != 0 else controls[:0]

@@ -87,16 +87,31 @@ def test_evaluations_give_one_polyline(rng, evaluation):
         assert relative_error(points[::4], controls) < 1e-12
 
 
-def test_splitting_a_euclidean_segment_keeps_the_curve(rng):
+@pytest.mark.parametrize("layout", ["C0"])
+def test_splitting_a_euclidean_segment_keeps_the_curve(rng, layout):
     r3 = mf.Euclidean(3)
     controls = rng.normal(size=(7, 3))
-    more = splines.split_segment(r3.geodesic, controls, "C0", 3, index=4)
+    more = splines.split_segment(r3.geodesic, controls, layout, 3, index=4)
     assert len(more) == 10
     # the second segment, split in two: each half at 9 samples is the whole at 17
-    before = splines.evaluate(r3.geodesic, splines.spline_segments(r3, controls, "C0", 3), "DIRECT", samples=17)
-    after = splines.evaluate(r3.geodesic, splines.spline_segments(r3, more, "C0", 3), "DIRECT", samples=9)
+    before = splines.evaluate(r3.geodesic, splines.spline_segments(r3, controls, layout, 3), "DIRECT", samples=17)
+    after = splines.evaluate(r3.geodesic, splines.spline_segments(r3, more, layout, 3), "DIRECT", samples=9)
     assert relative_error(after[8:], before[16:]) < 1e-12
     assert relative_error(after[:9], before[:17:2]) < 1e-12
+
+
+def test_splitting_a_c1_segment_keeps_its_second_half_and_the_joins_smooth(rng):
+    """Each half of a split segment runs at half speed, so the C¹ rule (equal speeds at joins)
+    moves the first half's start handle; the second half and the new join stay as they were."""
+    r3 = mf.Euclidean(3)
+    controls = rng.normal(size=(7, 3))
+    more = splines.split_segment(r3.geodesic, controls, "C1", 3, index=4)
+    before = splines.evaluate(r3.geodesic, splines.spline_segments(r3, controls, "C1", 3), "DIRECT", samples=17)
+    after = splines.evaluate(r3.geodesic, splines.spline_segments(r3, more, "C1", 3), "DIRECT", samples=9)
+    assert relative_error(after[16:], before[24:]) < 1e-12
+    segments = splines.spline_segments(r3, more, "C1", 3)
+    for j in (1, 2):
+        assert relative_error(segments[j, 1] - segments[j, 0], segments[j - 1, -1] - segments[j - 1, -2]) < 1e-12
 
 
 def test_splitting_a_single_curve_inserts_the_midpoint(rng):
