@@ -15,7 +15,7 @@ from ..manifolds import splines
 from ..manifolds.mesh import MeshSurface, curves
 from . import sphere_curves, surfaces
 from .blender_io import (addon_preferences, mesh_triangles, new_curve_object, object_locations, read_vectors,
-                         to_local, to_world, write_polyline)
+                         to_local, to_world, write_polyline, write_vectors)
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
 GEODESIC_ITEMS = (
@@ -75,17 +75,18 @@ def stored_controls(settings):
     return positions, np.concatenate([triangles[:, None], barycentric], axis=1)
 
 
-def store_controls(settings, surface, points):
-    """Keep surface points (k, 4) on the curve, with their positions, without rebuilding."""
+def keep_curve(obj, surface, controls, positions):
+    """Keep surface points (k, 4) as the curve's control points, with their positions, and the
+    evaluated polyline as its shape, without rebuilding."""
+    settings = obj.manifold_bezier
     with updates_suspended(settings):
-        while len(settings.controls) > len(points):
-            settings.controls.remove(len(settings.controls) - 1)
-        while len(settings.controls) < len(points):
-            settings.controls.add()
-        settings.controls.foreach_set("co", surface.positions(points).ravel())
-        settings.controls.foreach_set("barycentric", points[:, 1:].ravel())
-        for control, triangle in zip(settings.controls, points[:, 0].astype(int).tolist()):
-            control.triangle = triangle
+        write_vectors(settings.controls, surface.positions(controls))
+        settings.controls.foreach_set("barycentric", controls[:, 1:].ravel())
+        settings.controls.foreach_set("triangle", controls[:, 0].astype(np.int32))
+    write_curve(obj, positions, settings.cyclic)
+    if obj.parent != settings.mesh:
+        obj.parent = settings.mesh                  # the curve lives in the mesh's local space
+    settings.status = ""
 
 
 def rebuild(obj, depsgraph=None):
@@ -109,11 +110,7 @@ def rebuild(obj, depsgraph=None):
         return settings.status
     finally:
         window_manager.progress_end()
-    store_controls(settings, surface, controls)
-    write_curve(obj, positions, settings.cyclic)
-    if obj.parent != mesh_obj:
-        obj.parent = mesh_obj                       # another mesh was picked in the panel
-    settings.status = ""
+    keep_curve(obj, surface, controls, positions)
     return ""
 
 
@@ -205,15 +202,13 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         if mesh_obj.mode == 'EDIT':
             bpy.ops.object.mode_set(mode='OBJECT')       # to make the new curve the active object
         obj = new_curve_object(context, f"{mesh_obj.name} Curve", self.bevel_depth)
-        obj.parent = mesh_obj                       # the curve lives in the mesh's local space
         settings = obj.manifold_bezier
         with updates_suspended(settings):
             settings.kind = 'MESH'
             settings.mesh = mesh_obj
             for name in CURVE_OPTIONS:
                 setattr(settings, name, getattr(self, name))
-        store_controls(settings, surface, controls)
-        write_curve(obj, points, self.cyclic)
+        keep_curve(obj, surface, controls, points)
         self.report({'INFO'}, f"Curve of {len(points)} points on {mesh_obj.name} from {source}")
         return {'FINISHED'}
 
@@ -356,57 +351,50 @@ def _mesh_curve(context):
     return obj
 
 
-def _edit_controls(operator, context, change):
-    """Apply `change(phi, surface points, settings)` → new surface points to the active curve on a
-    mesh, then rebuild it; reports and cancels on errors, leaving the curve as it was."""
-    obj = _mesh_curve(context)
-    settings = obj.manifold_bezier
-    try:
-        surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
-        controls = curves.bind(surface, *stored_controls(settings))
-        changed = change(curves.geodesic_function(surface, settings.geodesic), controls, settings)
-        evaluate(surface, changed, settings)                       # fails before anything is kept
-    except manifolds.ManifoldError as error:
-        operator.report({'ERROR'}, str(error))
-        return {'CANCELLED'}
-    store_controls(settings, surface, changed)
-    rebuild(obj)
-    return {'FINISHED'}
+class ControlEdit:
+    """An edit of the active mesh curve's control points (`changed(phi, surface points, settings)`
+    → new surface points), kept with the curve it makes; on errors a report, and the curve as it was."""
+    bl_options = {'REGISTER', 'UNDO'}
+
+    index: IntProperty(name="Index", default=0, min=0)
+
+    @classmethod
+    def poll(cls, context):
+        return _mesh_curve(context) is not None
+
+    def execute(self, context):
+        obj = _mesh_curve(context)
+        settings = obj.manifold_bezier
+        try:
+            surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
+            controls = curves.bind(surface, *stored_controls(settings))
+            changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
+            positions, _, _ = evaluate(surface, changed, settings)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        keep_curve(obj, surface, changed, positions)
+        return {'FINISHED'}
 
 
-class MBEZIER_OT_insert_control(bpy.types.Operator):
+class MBEZIER_OT_insert_control(ControlEdit, bpy.types.Operator):
     """Insert control points after this one: in a chain, split its segment in two by de Casteljau
     subdivision; in one curve, add the geodesic midpoint to the next point"""
     bl_idname = "mbezier.insert_control"
     bl_label = "Insert Control Point"
-    bl_options = {'REGISTER', 'UNDO'}
 
-    index: IntProperty(name="Index", default=0, min=0)
-
-    @classmethod
-    def poll(cls, context):
-        return _mesh_curve(context) is not None
-
-    def execute(self, context):
-        return _edit_controls(self, context, lambda phi, controls, s: splines.split_segment(
-            phi, controls, s.layout, s.degree, self.index, s.cyclic))
+    def changed(self, phi, controls, settings):
+        return splines.split_segment(phi, controls, settings.layout, settings.degree, self.index, settings.cyclic)
 
 
-class MBEZIER_OT_delete_control(bpy.types.Operator):
+class MBEZIER_OT_delete_control(ControlEdit, bpy.types.Operator):
     """Delete this control point (in a chain, the segment's points after it, so the chain stays whole)"""
     bl_idname = "mbezier.delete_control"
     bl_label = "Delete Control Point"
-    bl_options = {'REGISTER', 'UNDO'}
 
-    index: IntProperty(name="Index", default=0, min=0)
-
-    @classmethod
-    def poll(cls, context):
-        return _mesh_curve(context) is not None
-
-    def execute(self, context):
-        return _edit_controls(self, context, lambda phi, controls, s: controls[splines.remove_points(
-            len(controls), s.layout, s.degree, self.index, s.cyclic)])
+    def changed(self, phi, controls, settings):
+        return controls[splines.remove_points(len(controls), settings.layout, settings.degree, self.index,
+                                              settings.cyclic)]
 
 
 class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
