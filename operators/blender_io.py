@@ -126,16 +126,36 @@ def mesh_triangles(obj, depsgraph):
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
-        mesh.calc_loop_triangles()
-        vertices = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
-        mesh.vertices.foreach_get("co", vertices)
-        triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
-        mesh.loop_triangles.foreach_get("vertices", triangles)
-        polygons = np.empty(len(mesh.loop_triangles), dtype=np.int64)
-        mesh.loop_triangles.foreach_get("polygon_index", polygons)
+        positions = _attribute(mesh, "position", "vector", np.float32, 3)
+        if positions is None:
+            positions = np.empty(3 * len(mesh.vertices))
+            mesh.vertices.foreach_get("co", positions)
+        vertices = positions.astype(np.float64)
+        triangle_count = len(mesh.loop_triangles)
+        corners = _attribute(mesh, ".corner_vert", "value", np.int32, 1)
+        if triangle_count == len(mesh.polygons) and corners is not None and len(corners) == 3 * triangle_count:
+            # every face a triangle: its loop triangle is its corners in order (a sculpt's common
+            # case, read without RNA's per-item path, which takes 0.2 s on 10^6 triangles)
+            triangles, polygons = corners.astype(np.int64), np.arange(triangle_count)
+        else:
+            triangles = np.empty(3 * triangle_count, dtype=np.int64)
+            mesh.loop_triangles.foreach_get("vertices", triangles)
+            polygons = np.empty(triangle_count, dtype=np.int64)
+            mesh.loop_triangles.foreach_get("polygon_index", polygons)
     finally:
         evaluated.to_mesh_clear()
     return vertices.reshape(-1, 3), triangles.reshape(-1, 3), polygons
+
+
+def _attribute(mesh, name, field, dtype, size):
+    """A mesh attribute's values as a flat array (its stored type, read in one copy), or None
+    where this Blender does not keep it by that name."""
+    attribute = mesh.attributes.get(name)
+    if attribute is None:
+        return None
+    values = np.empty(size * len(attribute.data), dtype=dtype)
+    attribute.data.foreach_get(field, values)
+    return values
 
 
 def to_local(obj, points):

@@ -34,6 +34,22 @@ def closest_on_triangles(point, a, b, c):
     return best, best_d
 
 
+def closest_near_vertices(point, vertices, triangles, used, longest_edge):
+    """(triangle, barycentric (3,), distance) of the closest surface point to `point` (3,)
+    without a grid. The nearest vertex of a face (`used`) bounds the distance d; the closest
+    point lies within the longest edge of each corner of its triangle, so that triangle has a
+    corner within d + longest_edge, and only triangles with such a corner are solved exactly."""
+    point = np.asarray(point, dtype=np.float64)
+    gap = np.where(used, np.sqrt(np.sum((vertices - point) ** 2, axis=1)), np.inf)
+    reach = gap.min() + longest_edge
+    near = gap <= reach + 1e-12 * reach
+    candidates = np.flatnonzero(near[triangles].any(axis=1))
+    corners = vertices[triangles[candidates]]
+    bary, d2 = closest_on_triangles(point, corners[:, 0], corners[:, 1], corners[:, 2])
+    i = int(np.argmin(d2))
+    return int(candidates[i]), bary[i], float(np.sqrt(d2[i]))
+
+
 class TriangleGrid:
     """Triangles bucketed by the grid cells their bounding boxes touch."""
 

@@ -57,6 +57,33 @@ class GeodesicPath:
         return np.concatenate([[self.triangles[k]], bary])
 
 
+def unreached(ends, lengths, region):
+    """Which shortest paths, given by their end points (P, 2, 3) and lengths (P,), a change of the
+    surface confined to `region` cannot have changed.
+
+    Every point y of a path of length L from a to b has |a − y| + |y − b| ≤ L, and so has every
+    path as short. `region` is (points (M, 3), reach): each changed triangle lies within reach of
+    one of the points, so it is out of the way of every such path when |a − x| + |x − b| − 2·reach
+    > L at that point x. The points are gathered into cells first, a cell's centre standing for
+    every point within its half-diagonal."""
+    points, reach = region
+    low = points.min(axis=0)
+    extent = float(np.max(points.max(axis=0) - low))
+    cell = max(extent / 32.0, 1e-9 * max(extent, reach), 1e-300)
+    index = np.floor((points - low) / cell).astype(np.int64)
+    shape = index.max(axis=0) + 1
+    key = np.unique((index[:, 0] * shape[1] + index[:, 1]) * shape[2] + index[:, 2])
+    cells = np.stack([key // (shape[1] * shape[2]), (key // shape[2]) % shape[1], key % shape[2]], axis=1)
+    centres = low + (cells + 0.5) * cell
+    slack = 2.0 * (reach + 0.5 * math.sqrt(3.0) * cell)
+    keep = np.empty(len(lengths), dtype=bool)
+    for first in range(0, len(lengths), 64):
+        a, b = ends[first:first + 64, 0, None], ends[first:first + 64, 1, None]
+        detour = np.linalg.norm(centres - a, axis=2) + np.linalg.norm(centres - b, axis=2)
+        keep[first:first + 64] = np.all(detour - slack > lengths[first:first + 64, None], axis=1)
+    return keep
+
+
 class ShortestPaths:
     """Shortest-geodesic queries on a MeshSurface (build once per mesh, query many times)."""
 
@@ -95,6 +122,14 @@ class ShortestPaths:
         self.vertex_triangles = order // 3
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
+
+    def on(self, mesh):
+        """These queries on another surface of the same connectivity (moved vertices): the graph
+        tables are shared, the search state is not."""
+        other = object.__new__(ShortestPaths)
+        other.__dict__.update(self.__dict__)
+        other.mesh, other._best = mesh, None
+        return other
 
     # -- the first sleeve ------------------------------------------------------------------------
     def _node_triangles(self, node):
@@ -507,19 +542,30 @@ class ShortestPaths:
     def _other_route(self, best, source, target):
         """The best path found by a second graph search that may not use the middle of the first
         path's sleeve: routes on the other side of a hole, handle or bump, which the first
-        search can miss when their lengths nearly tie."""
+        search can miss when their lengths nearly tie.
+
+        The search first keeps a ring of triangles clear of that middle too, so that it goes
+        round whatever lies beside the path rather than along its edge; where that leaves no way
+        (the ends hemmed in), it may pass next to the middle."""
         sleeve = best[1]
         if len(sleeve) < 8:
             return best
-        blocked = np.zeros(len(self.mesh.triangles), dtype=bool)
+        triangles = self.mesh.triangles
         margin = len(sleeve) // 4
-        blocked[sleeve[margin:len(sleeve) - margin]] = True
-        try:
-            detour = self.initial_sleeve(source, target, blocked)
-        except ManifoldError:
-            return best      # no way round
-        other = self._other_classes(self._locally_shortest(detour, source, target))
-        return other if other[0] < best[0] * (1 - 1e-12) else best
+        middle = np.zeros(len(triangles), dtype=bool)
+        middle[sleeve[margin:len(sleeve) - margin]] = True
+        touching = np.zeros(len(self.mesh.vertices), dtype=bool)
+        touching[triangles[middle]] = True
+        ring = touching[triangles].any(axis=1)
+        ring[[sleeve[0], sleeve[-1]]] = False
+        for blocked in (ring, middle):
+            try:
+                detour = self.initial_sleeve(source, target, blocked)
+            except ManifoldError:
+                continue      # no way round
+            other = self._other_classes(self._locally_shortest(detour, source, target))
+            return other if other[0] < best[0] * (1 - 1e-12) else best
+        return best
 
     def _trim_ends(self, sleeve, source, target):
         """Start in the last sleeve triangle that still contains the source point (it may sit on a

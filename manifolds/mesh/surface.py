@@ -15,18 +15,26 @@ from .. import tolerances
 from ..errors import ManifoldError, as_float_array, fail_where
 from ..basic import dynamical
 from ..space import Space
-from .locate import TriangleGrid, nearest_hit_on_line
-from .shortest import ShortestPaths
+from .locate import TriangleGrid, closest_near_vertices, nearest_hit_on_line
+from .shortest import ShortestPaths, unreached
 from .straightest import Straightest
 from .topology import Topology, polygons_to_triangles, weld_vertices
 
 
-def _corner_angles(vertices, triangles):
-    """Interior angles (T, 3) at each corner, by atan2 of |cross| and dot (accurate near 0 and π)."""
-    p = vertices[triangles]
-    out = np.roll(p, -1, axis=1) - p   # towards the next corner
-    back = np.roll(p, 1, axis=1) - p   # towards the previous corner
-    return np.arctan2(np.linalg.norm(np.cross(out, back), axis=-1), np.sum(out * back, axis=-1))
+def _triangle_geometry(vertices, triangles):
+    """Per triangle: its edges' lengths (T, 3), edge k running from corner k to k + 1 (the
+    half-edges in order); its interior angles (T, 3), by atan2 of |cross| and dot (accurate near 0
+    and π; |cross| is twice the area at every corner); and the cross product of its first two
+    edges (T, 3), along the normal, twice the area long."""
+    corners = vertices[triangles]
+    edges = np.roll(corners, -1, axis=1) - corners
+    x, y, z = edges[:, 0, 0], edges[:, 0, 1], edges[:, 0, 2]
+    u, v, w = -edges[:, 2, 0], -edges[:, 2, 1], -edges[:, 2, 2]
+    cross = np.stack([y * w - z * v, z * u - x * w, x * v - y * u], axis=1)
+    twice_area = np.sqrt(np.einsum("ij,ij->i", cross, cross))
+    inner = -np.einsum("tki,tki->tk", edges, np.roll(edges, 1, axis=1))   # out of the corner · back
+    angles = np.arctan2(twice_area[:, None], inner)
+    return np.sqrt(np.einsum("tki,tki->tk", edges, edges)), angles, cross
 
 
 class MeshSurface(Space):
@@ -37,11 +45,15 @@ class MeshSurface(Space):
     Blender's loop_triangles. Vertices at identical positions are welded, faces that collapse to a
     repeated vertex are dropped (listed in `dropped_faces`). Raises ManifoldError for indices out of
     range, non-finite positions, non-manifold edges or vertices, and inconsistent winding.
+
+    `like`, an earlier surface of the same mesh (before a sculpt stroke, say), makes the set-up
+    incremental: where the connectivity is unchanged its half-edges and path graph are reused,
+    and the shortest paths it found that the moved vertices cannot reach are kept.
     """
 
     point_shape = (4,)
 
-    def __init__(self, vertices, faces=None, *, triangles=None, triangle_face=None, name="mesh"):
+    def __init__(self, vertices, faces=None, *, triangles=None, triangle_face=None, name="mesh", like=None):
         self.name = name
         vertices = as_float_array(vertices, "vertices")
         if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 3:
@@ -61,7 +73,7 @@ class MeshSurface(Space):
             t = int(np.argmax(out_of_range.any(axis=1)))
             raise ManifoldError(f"faces[{int(triangle_face[t])}]: vertex index out of range 0..{len(vertices) - 1}: "
                                 f"{triangles[t].tolist()}")
-        welded, self.input_vertex = weld_vertices(vertices)
+        welded, self.input_vertex, first_input = weld_vertices(vertices)
         triangles = self.input_vertex[triangles]
         collapsed = ((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
                      | (triangles[:, 2] == triangles[:, 0]))
@@ -72,23 +84,58 @@ class MeshSurface(Space):
         self.vertices = welded
         self.triangles = triangles
         self.triangle_face = triangle_face
-        # the first input vertex of each welded one, to name vertices in messages
-        first_input = np.full(len(welded), len(vertices), dtype=np.int64)
-        np.minimum.at(first_input, self.input_vertex, np.arange(len(vertices)))
-        self.topology = Topology(triangles, len(welded), triangle_face, vertex_label=first_input)
+        same = like is not None and like.connected_as(self)
+        # the first input vertex of each welded one names vertices in messages
+        self.topology = like.topology if same else Topology(triangles, len(welded), triangle_face,
+                                                            vertex_label=first_input)
         self.scale = float(np.linalg.norm(welded.max(axis=0) - welded.min(axis=0)))
-        self.corner_angle = _corner_angles(welded, triangles)
+        edge_length, self.corner_angle, cross = _triangle_geometry(welded, triangles)
         self.angle_sum = np.bincount(triangles.reshape(-1), self.corner_angle.reshape(-1),
                                      minlength=len(welded))
-        edges = welded[self.topology.target] - welded[self.topology.origin]
-        self.edge_length = np.linalg.norm(edges, axis=1)           # per half-edge
+        self.edge_length = edge_length.reshape(-1)                 # per half-edge
         self.typical_edge = float(np.median(self.edge_length))
-        cross = np.cross(welded[triangles[:, 1]] - welded[triangles[:, 0]],
-                         welded[triangles[:, 2]] - welded[triangles[:, 0]])
-        self.area = 0.5 * np.linalg.norm(cross, axis=1)
+        self.area = 0.5 * np.sqrt(np.einsum("ij,ij->i", cross, cross))
         with np.errstate(invalid="ignore", divide="ignore"):
             normals = cross / (2.0 * self.area[:, None])
         self.normal = np.where(self.area[:, None] > tolerances.SINGULAR * self.scale ** 2, normals, 0.0)
+        if same:
+            self._carry_over(like)
+
+    def connected_as(self, other):
+        """Whether `other` has this surface's vertices (by number), triangles and faces."""
+        return (len(other.vertices) == len(self.vertices) and other.triangles.shape == self.triangles.shape
+                and np.array_equal(other.input_vertex, self.input_vertex)
+                and np.array_equal(other.triangles, self.triangles)
+                and np.array_equal(other.triangle_face, self.triangle_face))
+
+    def _carry_over(self, earlier):
+        """Take over an earlier surface's path graph and the shortest paths that the change of
+        positions cannot have changed (same connectivity)."""
+        if "shortest_paths" in earlier.__dict__:
+            self.shortest_paths = earlier.shortest_paths.on(self)
+        kept = earlier._recent_paths
+        if not kept:
+            return
+        moved = np.flatnonzero(np.any(earlier.vertices != self.vertices, axis=1))
+        if len(moved):
+            paths = list(kept.values())
+            starts = np.array([[path.triangles[0], *path.start[0]] for path in paths])
+            finishes = np.array([[path.triangles[-1], *path.end[-1]] for path in paths])
+            ends = np.stack([earlier.positions(starts), earlier.positions(finishes)], axis=1)
+            lengths = np.array([path.length for path in paths])
+            untouched = unreached(ends, lengths, self._moved_region(earlier, moved))
+            kept = {key: path for (key, path), keep in zip(kept.items(), untouched) if keep}
+        self._recent_paths.update(kept)
+
+    def _moved_region(self, earlier, moved):
+        """(points, reach): every triangle with a moved vertex, before or after the move, lies
+        within `reach` of one of the points."""
+        flag = np.zeros(len(self.vertices), dtype=bool)
+        flag[moved] = True
+        touched = self.triangles[flag[self.triangles].any(axis=1)]
+        edges = np.concatenate([surface.vertices[touched] for surface in (earlier, self)])
+        reach = float(np.max(np.linalg.norm(edges - np.roll(edges, 1, axis=1), axis=2)))
+        return np.concatenate([earlier.vertices[moved], self.vertices[moved]]), reach
 
     # -- surface points ------------------------------------------------------------------------
     @property
@@ -152,10 +199,20 @@ class MeshSurface(Space):
     def grid(self):
         return TriangleGrid(self.vertices, self.triangles)
 
+    #: Up to this many closest-point queries on a surface without its grid are answered near the
+    #: nearest vertex (about 50 ms each on 10^6 triangles) rather than by building the grid
+    #: (over a second there): rebinding a curve's few control points after a sculpt stroke.
+    FEW_QUERIES = 16
+
     def closest_points(self, positions, name="positions"):
         """The closest surface points (k, 4) to 3D positions (k, 3), and their distances (k,)."""
         positions = as_float_array(positions, name).reshape(-1, 3)
-        found = [self.grid.closest(p) for p in positions]
+        if "grid" in self.__dict__ or len(positions) > self.FEW_QUERIES:
+            found = [self.grid.closest(p) for p in positions]
+        else:
+            longest = float(self.edge_length.max())
+            found = [closest_near_vertices(p, self.vertices, self.triangles, self.topology.vertex_used, longest)
+                     for p in positions]
         points = self.surface_points([f[0] for f in found], np.array([f[1] for f in found]).reshape(-1, 3))
         return points, np.array([f[2] for f in found])
 

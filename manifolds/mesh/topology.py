@@ -58,17 +58,35 @@ def polygons_to_triangles(faces):
     return np.stack([first, second, third], axis=1), face_of
 
 
+#: Odd 64-bit multipliers that mix a position's three coordinates into one sort key.
+_MIX = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9], dtype=np.uint64)
+
+
 def weld_vertices(vertices):
     """Merge vertices at identical positions (split UV seams, duplicated vertices).
-    Returns (unique positions, map from input vertex to welded vertex)."""
-    order = np.lexsort(vertices.T[::-1])
-    ordered = vertices[order]
+
+    Returns (unique positions, map from input vertex to welded vertex, the first input vertex of
+    each welded one). Welded vertices keep the order of their first input vertex, so a mesh
+    whose vertices move but stay apart (a sculpt stroke) keeps its numbering."""
+    exact = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0      # −0.0 becomes 0.0
+    key = np.bitwise_xor.reduce(exact.view(np.uint64) * _MIX, axis=1)
+    sorted_key = np.sort(key)
+    if not np.any(sorted_key[1:] == sorted_key[:-1]):
+        # distinct keys, distinct positions: nothing to weld (equal positions give equal keys)
+        identity = np.arange(len(vertices))
+        return exact, identity, identity
+    order = np.lexsort(exact.T[::-1])                    # stable: equal positions by input index
+    ordered = exact[order]
     new_group = np.ones(len(vertices), dtype=bool)
     new_group[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
     group = np.cumsum(new_group) - 1
+    first = order[new_group]                             # each group's smallest input index
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
     welded_of = np.empty(len(vertices), dtype=np.int64)
-    welded_of[order] = group
-    return ordered[new_group], welded_of
+    welded_of[order] = rank[group]
+    first = np.sort(first)
+    return exact[first], welded_of, first
 
 
 class Topology:

@@ -106,3 +106,73 @@ def test_fingerprints_tell_meshes_apart():
     moved[3, 0] += 1e-9
     assert curves.fingerprint(moved, faces) != same
     assert curves.fingerprint(vertices, faces[::-1]) != same
+
+
+def _stroke(vertices, centre, radius=0.25, height=0.05):
+    """A sculpt-like dab: the vertices near `centre` pushed out radially."""
+    weight = np.exp(-np.sum((vertices - centre) ** 2, axis=1) / radius ** 2)
+    weight[weight < 1e-3] = 0.0                       # a brush's finite reach
+    return vertices * (1 + height * weight)[:, None]
+
+
+@pytest.fixture(scope="module")
+def sculpted():
+    """A noisy icosphere and a cubic curve on it, evaluated once (its paths remembered)."""
+    vertices, triangles = icosphere(4)
+    rng = np.random.default_rng(12)
+    vertices = vertices * (1 + 0.01 * rng.normal(size=len(vertices)))[:, None]
+    surface = MeshSurface(vertices, triangles)
+    controls = curves.bind(surface, np.array([[0.9, 0.3, 0.3], [0.7, 0.6, 0.4], [0.5, 0.8, 0.1], [0.3, 0.9, -0.2]]))
+    curve = curves.evaluate_curve(surface, controls, samples=24)[0]
+    return vertices, triangles, surface, controls, curve
+
+
+def test_a_stroke_away_from_a_curve_keeps_its_paths_and_its_shape(sculpted):
+    """After a stroke on the far side, the new surface reuses the connectivity and path graph and
+    keeps every remembered path; the curve evaluated on it equals one on a fresh set-up."""
+    vertices, triangles, surface, controls, curve = sculpted
+    moved = _stroke(vertices, np.array([-1.0, -0.2, 0.0]))
+    assert 10 < np.count_nonzero(np.any(moved != vertices, axis=1)) < len(vertices) // 2
+    after = MeshSurface(moved, triangles, like=surface)
+    assert after.topology is surface.topology
+    assert after.shortest_paths.triangle_nodes is surface.shortest_paths.triangle_nodes
+    assert after.shortest_paths.mesh is after and surface.shortest_paths.mesh is surface
+    assert len(after._recent_paths) == len(surface._recent_paths) > 50
+    fresh = MeshSurface(moved, triangles)
+    kept = curves.evaluate_curve(after, curves.bind(after, surface.positions(controls), controls), samples=24)[0]
+    assert np.abs(kept - curve).max() == 0.0
+    assert np.abs(curves.evaluate_curve(fresh, controls, samples=24)[0] - kept).max() < 1e-9
+
+
+def test_a_stroke_across_a_curve_drops_the_paths_it_reaches(sculpted):
+    """A stroke over the curve's middle: the paths it can reach are recomputed, the others kept,
+    and the curve agrees with one on a fresh set-up of the sculpted mesh."""
+    vertices, triangles, surface, controls, curve = sculpted
+    moved = _stroke(vertices, curve[len(curve) * 2 // 3], radius=0.06)
+    after = MeshSurface(moved, triangles, like=surface)
+    assert 0 < len(after._recent_paths) < len(surface._recent_paths)
+    rebound = curves.bind(after, surface.positions(controls), controls)
+    result = curves.evaluate_curve(after, rebound, samples=24)[0]
+    fresh = MeshSurface(moved, triangles)
+    expected = curves.evaluate_curve(fresh, curves.bind(fresh, surface.positions(controls)), samples=24)[0]
+    assert np.abs(result - expected).max() < 1e-9
+    assert np.abs(result - curve).max() > 1e-3                  # the stroke did change the curve
+
+
+def test_a_new_connectivity_starts_afresh(sculpted):
+    vertices, triangles, surface, _, _ = sculpted
+    flipped = triangles.copy()
+    flipped[:, [1, 2]] = flipped[:, [2, 1]]                     # the same mesh wound the other way
+    after = MeshSurface(vertices, flipped, like=surface)
+    assert after.topology is not surface.topology and len(after._recent_paths) == 0
+
+
+def test_unreached_paths_are_those_whose_ellipse_misses_the_change():
+    """A straight path of length 2 from (−1, 0, 0) to (1, 0, 0): a change at its middle or just
+    off it reaches it, one farther out than the ellipse |a − x| + |x − b| ≤ 2 + 2·reach does not."""
+    from manifolds.mesh.shortest import unreached
+    ends = np.array([[[-1.0, 0, 0], [1.0, 0, 0]]])
+    lengths = np.array([2.0])
+    for point, reach, kept in (((0, 0, 0), 0.01, False), ((0, 0.1, 0), 0.01, False), ((0, 0.5, 0), 0.1, True),
+                               ((3, 0, 0), 0.5, True), ((1.1, 0, 0), 0.15, False)):
+        assert unreached(ends, lengths, (np.array([point], dtype=float), reach))[0] == kept

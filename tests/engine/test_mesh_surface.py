@@ -52,6 +52,19 @@ def test_duplicated_vertices_are_welded():
     assert len(np.unique(mesh.component)) == 1
 
 
+def test_welding_keeps_the_input_order_of_vertices():
+    """Welded vertices are numbered by their first input vertex (so a sculpt that moves vertices
+    keeps the numbering), −0.0 and 0.0 are one position, and distinct vertices map to themselves."""
+    from manifolds.mesh.topology import weld_vertices
+    vertices = np.array([[1.0, 0, 0], [0, -0.0, 0], [0.5, 2, 0], [0, 0.0, 0], [1, 0, 0], [-3, 1, 1]])
+    welded, welded_of, first = weld_vertices(vertices)
+    assert welded_of.tolist() == [0, 1, 2, 1, 0, 3] and first.tolist() == [0, 1, 2, 5]
+    assert np.array_equal(welded, vertices[first])
+    moved = np.random.default_rng(4).normal(size=(50, 3))
+    _, identity, _ = weld_vertices(moved)
+    assert np.array_equal(identity, np.arange(50))
+
+
 def test_collapsed_faces_are_dropped_and_reported():
     vertices, quads = cube()
     faces = quads.tolist() + [[0, 0, 1]]
@@ -128,15 +141,19 @@ def test_surface_points_round_trip_and_validate():
 
 
 def test_closest_points_match_brute_force(rng=np.random.default_rng(8)):
-    """Against the minimum over every triangle, for points near and far from the surface."""
+    """Against the minimum over every triangle, for points near and far from the surface: a few
+    queries by bounding spheres (no grid yet), then many at once through the grid."""
     from manifolds.mesh.locate import closest_on_triangles
     mesh = MeshSurface(*bumpy_patch())
     corners = mesh.vertices[mesh.triangles]
-    for scale in (0.05, 0.5, 3.0):
-        for query in rng.uniform(-1.2, 1.2, size=(15, 3)) * np.array([1, 1, scale]):
-            _, brute = closest_on_triangles(query, corners[:, 0], corners[:, 1], corners[:, 2])
-            _, distance = mesh.closest_points(query[None])
-            assert distance[0] == pytest.approx(np.sqrt(brute.min()), abs=1e-12)
+    heights = np.array([[1, 1, scale] for scale in (0.05, 0.5, 3.0)])[:, None]
+    queries = (rng.uniform(-1.2, 1.2, size=(3, 15, 3)) * heights).reshape(-1, 3)
+    brute = [np.sqrt(closest_on_triangles(q, corners[:, 0], corners[:, 1], corners[:, 2])[1].min()) for q in queries]
+    few = np.concatenate([mesh.closest_points(q[None])[1] for q in queries])
+    assert "grid" not in mesh.__dict__
+    _, many = mesh.closest_points(queries)
+    assert "grid" in mesh.__dict__ and len(queries) > mesh.FEW_QUERIES
+    assert np.abs(few - brute).max() < 1e-12 and np.abs(many - brute).max() < 1e-12
 
 
 def test_control_points_from_vertices_positions_or_surface_points():
