@@ -10,7 +10,7 @@ from . import tolerances
 from .basic import BasicFunction, blend, conjugate, dynamical
 from .decasteljau import (aitken, bernstein_basis, bezier, c1_segments, composite, polygon,
                           reflect_handle, subdivide, trace_by_subdivision)
-from .errors import ManifoldError
+from .errors import Interrupted, ManifoldError
 from .euclidean import Euclidean, PositiveReals
 from .product import Product
 from .rigid import RigidMotions
@@ -23,6 +23,6 @@ from . import splines
 __all__ = [
     "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "bernstein_basis", "bezier",
     "c1_segments", "composite", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
-    "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
+    "Interrupted", "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
     "SPD", "InvertibleMatrices", "Sphere", "splines", "tolerances",
 ]

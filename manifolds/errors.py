@@ -8,6 +8,11 @@ class ManifoldError(ValueError):
     broken condition."""
 
 
+class Interrupted(Exception):
+    """Raised when the caller asked long work to stop (see MeshSurface.should_stop): not an
+    error of the input; the same call made again gives the answer."""
+
+
 def as_float_array(value, name):
     """`value` as a float64 array; raises if it is not numeric or not finite."""
     try:

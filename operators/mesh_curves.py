@@ -4,6 +4,7 @@ rebuilt when their control points move or the mesh changes."""
 
 import time
 from collections import OrderedDict
+from types import SimpleNamespace
 
 import bpy
 import numpy as np
@@ -13,7 +14,7 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
 from .. import manifolds
 from ..manifolds import splines
 from ..manifolds.mesh import MeshSurface, curves
-from . import sphere_curves, surfaces
+from . import sphere_curves, surfaces, worker
 from .blender_io import (addon_preferences, mesh_triangles, new_curve_object, object_locations, read_vectors,
                          to_local, to_world, write_polyline, write_vectors)
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
@@ -38,18 +39,30 @@ _surfaces = OrderedDict()
 _pending = {}          # curve object name → when its mesh last changed
 
 
-def surface_of(obj, depsgraph):
-    """The MeshSurface of a mesh object's evaluated geometry, set up once per distinct geometry."""
+def read_mesh(obj, depsgraph):
+    """The evaluated geometry of a mesh object: (vertices, triangles, polygons) in local space."""
     vertices, triangles, polygons = mesh_triangles(obj, depsgraph)
     if len(triangles) == 0:
         raise manifolds.ManifoldError(f"{obj.name}: the mesh has no faces")
+    return vertices, triangles, polygons
+
+
+def surface_for(vertices, triangles, polygons, name):
+    """The MeshSurface of a mesh's geometry, set up once per distinct geometry; a new geometry of a
+    mesh set up before (a sculpt stroke) starts from the last one (MeshSurface's `like`). For the
+    engine's one user: inside WORKER.engine() or a worker job."""
     key = curves.fingerprint(vertices, triangles)
     if key not in _surfaces:
-        _surfaces[key] = MeshSurface(vertices, triangles=triangles, triangle_face=polygons, name=obj.name)
+        like = next((surface for surface in reversed(_surfaces.values()) if surface.name == name), None)
+        _surfaces[key] = MeshSurface(vertices, triangles=triangles, triangle_face=polygons, name=name, like=like)
         while len(_surfaces) > CACHED_SURFACES:
             _surfaces.popitem(last=False)
     _surfaces.move_to_end(key)
     return _surfaces[key]
+
+
+def surface_of(obj, depsgraph):
+    return surface_for(*read_mesh(obj, depsgraph), obj.name)
 
 
 CURVE_OPTIONS = ("geodesic", "evaluation", "samples", "depth", "layout", "degree", "cyclic", "offset")
@@ -91,20 +104,22 @@ def keep_curve(obj, surface, controls, positions):
 
 def rebuild(obj, depsgraph=None):
     """Re-evaluate a curve on a mesh from the settings and control points stored on it, rebinding
-    the controls to the mesh as it is now. Returns an error text (kept in settings.status) or ""; on
-    failure the last good curve stays."""
+    the controls to the mesh as it is now, at once. Returns an error text (kept in
+    settings.status) or ""; on failure the last good curve stays."""
     settings = obj.manifold_bezier
     mesh_obj = settings.mesh
     if mesh_obj is None or mesh_obj.type != 'MESH':
         settings.status = "the curve's mesh is gone: pick a mesh object in the panel"
         return settings.status
+    WORKER.supersede(obj.name_full)
     window_manager = bpy.context.window_manager
     window_manager.progress_begin(0, 2)
     try:
-        surface = surface_of(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())
-        window_manager.progress_update(1)
-        controls = curves.bind(surface, *stored_controls(settings))
-        positions, _, _ = evaluate(surface, controls, settings)
+        with WORKER.engine():
+            surface = surface_of(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())
+            window_manager.progress_update(1)
+            controls = curves.bind(surface, *stored_controls(settings))
+            positions, _, _ = evaluate(surface, controls, settings)
     except manifolds.ManifoldError as error:
         settings.status = str(error)
         return settings.status
@@ -115,8 +130,98 @@ def rebuild(obj, depsgraph=None):
 
 
 def rebuild_curve(obj):
-    """Rebuild a Manifold Bézier curve of any kind from its stored settings."""
+    """Rebuild a Manifold Bézier curve of any kind from its stored settings, at once."""
     return (rebuild if obj.manifold_bezier.kind == 'MESH' else sphere_curves.rebuild)(obj)
+
+
+# -- updates in the worker thread -----------------------------------------------------------------
+#: The engine's thread for live updates: a sculpt stroke or a panel edit starts one, and the
+#: viewport stays responsive while it runs.
+WORKER = worker.Worker()
+#: Seconds between looks for finished updates while the worker is busy.
+POLL_INTERVAL = 0.05
+
+
+#: Whether live updates go to the worker thread; None: outside background mode, where timers run
+#: to apply their results (tests set it and apply the results themselves).
+UPDATES_IN_WORKER = None
+
+
+def _in_worker(asynchronous):
+    if asynchronous is not None:
+        return asynchronous
+    return not bpy.app.background if UPDATES_IN_WORKER is None else UPDATES_IN_WORKER
+
+
+def rebuild_later(obj, depsgraph=None, asynchronous=None):
+    """Rebuild a curve after a change: a curve on a mesh in the worker thread (the result applied
+    by `apply_finished` on the main thread), unless in background mode, where no timers run to
+    apply it and the rebuild is done at once; other curves are fast and rebuilt at once."""
+    settings = obj.manifold_bezier
+    if settings.kind != 'MESH':
+        return sphere_curves.rebuild(obj)
+    if not _in_worker(asynchronous):
+        return rebuild(obj, depsgraph)
+    mesh_obj = settings.mesh
+    if mesh_obj is None or mesh_obj.type != 'MESH':
+        settings.status = "the curve's mesh is gone: pick a mesh object in the panel"
+        return settings.status
+    try:
+        geometry = read_mesh(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())
+    except manifolds.ManifoldError as error:
+        settings.status = str(error)
+        return settings.status
+    WORKER.submit(obj.name_full, curve_job(geometry, mesh_obj.name, stored_controls(settings),
+                                          SimpleNamespace(**{name: getattr(settings, name) for name in CURVE_OPTIONS})))
+    if not bpy.app.timers.is_registered(apply_finished):
+        bpy.app.timers.register(apply_finished, first_interval=POLL_INTERVAL)
+    return ""
+
+
+def curve_job(geometry, mesh_name, stored, options):
+    """The engine work of one curve update, for the worker thread: no bpy in here."""
+    def work(should_stop):
+        surface = surface_for(*geometry, mesh_name)
+        surface.should_stop = should_stop
+        try:
+            controls = curves.bind(surface, *stored)
+            positions, _, _ = evaluate(surface, controls, options)
+        finally:
+            surface.should_stop = None
+        return surface, controls, positions
+    return work
+
+
+def apply_finished():
+    """Keep the curves the worker finished (a timer on the main thread); look again while it is
+    busy. A curve renamed, removed or changed again meanwhile is left to its newer update."""
+    for name, result in WORKER.finished():
+        obj = bpy.data.objects.get(name)
+        if obj is None or obj.type != 'CURVE' or obj.manifold_bezier.kind != 'MESH':
+            continue
+        if isinstance(result, manifolds.ManifoldError):
+            obj.manifold_bezier.status = str(result)
+        elif isinstance(result, Exception):
+            obj.manifold_bezier.status = f"the update failed: {result!r}"
+        else:
+            keep_curve(obj, *result)         # the depsgraph then reports it to surfaces along it
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == 'VIEW_3D':
+                area.tag_redraw()           # the sidebar's "Updating" label
+    return POLL_INTERVAL if WORKER.busy() else None
+
+
+def updating(obj):
+    """Whether an update of this curve is under way in the worker thread."""
+    return WORKER.pending(obj.name_full)
+
+
+@persistent
+def drop_updates(*_):
+    """Undo, redo and loading a file change the curves under the worker: drop its results."""
+    WORKER.supersede()
+    _pending.clear()
 
 
 def selected_vertices_in_order(obj):
@@ -193,9 +298,10 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         mesh_obj = context.active_object
         try:
             positions, source = self._positions(context, mesh_obj)
-            surface = surface_of(mesh_obj, context.evaluated_depsgraph_get())
-            controls = curves.bind(surface, positions)
-            points, _, _ = evaluate(surface, controls, self)
+            with WORKER.engine():
+                surface = surface_of(mesh_obj, context.evaluated_depsgraph_get())
+                controls = curves.bind(surface, positions)
+                points, _, _ = evaluate(surface, controls, self)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -220,7 +326,8 @@ class PickSession:
 
     def __init__(self, mesh_obj, depsgraph):
         self.obj, self.depsgraph = mesh_obj, depsgraph
-        self.surface = surface_of(mesh_obj, depsgraph)
+        with WORKER.engine():
+            self.surface = surface_of(mesh_obj, depsgraph)
         self.points = []                                 # local positions on the surface
         self.grab_radius = 0.02 * self.surface.scale
 
@@ -365,11 +472,13 @@ class ControlEdit:
     def execute(self, context):
         obj = _mesh_curve(context)
         settings = obj.manifold_bezier
+        WORKER.supersede(obj.name_full)
         try:
-            surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
-            controls = curves.bind(surface, *stored_controls(settings))
-            changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
-            positions, _, _ = evaluate(surface, changed, settings)
+            with WORKER.engine():
+                surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
+                controls = curves.bind(surface, *stored_controls(settings))
+                changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
+                positions, _, _ = evaluate(surface, changed, settings)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -448,13 +557,19 @@ def _flush_when_quiet():
     return None
 
 
-def flush(depsgraph=None):
-    """Rebuild every curve whose mesh changed since the last flush."""
+def flush(depsgraph=None, asynchronous=None):
+    """Rebuild every curve whose mesh changed since the last flush (in the worker thread outside
+    background mode)."""
+    asynchronous = _in_worker(asynchronous)
     names = list(_pending)
     _pending.clear()
     for name in names:
         obj = bpy.data.objects.get(name)
-        if obj is not None and obj.manifold_bezier.kind == 'MESH' and not rebuild(obj, depsgraph):
+        if obj is None or obj.manifold_bezier.kind != 'MESH':
+            continue
+        if asynchronous:
+            rebuild_later(obj, depsgraph, asynchronous=True)
+        elif not rebuild(obj, depsgraph):
             surfaces.rebuild_along(obj, bpy.data.objects)
 
 

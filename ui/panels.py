@@ -2,6 +2,8 @@
 
 import bpy
 
+from ..operators import mesh_curves
+
 
 class SidebarPanel:
     bl_space_type = 'VIEW_3D'
@@ -52,6 +54,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         else:
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
+        if settings.kind == 'MESH' and mesh_curves.updating(obj):
+            layout.label(text="Updating…", icon='TIME')
         if settings.status:
             layout.label(text=settings.status, icon='ERROR')
 

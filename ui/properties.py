@@ -19,7 +19,7 @@ def _rebuilder(settings_name, rebuild_object):
     return update
 
 
-_rebuild = _rebuilder("manifold_bezier", mesh_curves.rebuild_curve)
+_rebuild = _rebuilder("manifold_bezier", mesh_curves.rebuild_later)
 
 
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):

@@ -12,7 +12,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import tolerances
-from ..errors import ManifoldError, as_float_array, fail_where
+from ..errors import Interrupted, ManifoldError, as_float_array, fail_where
 from ..basic import dynamical
 from ..space import Space
 from .locate import TriangleGrid, closest_near_vertices, nearest_hit_on_line
@@ -52,6 +52,9 @@ class MeshSurface(Space):
     """
 
     point_shape = (4,)
+    #: None, or a function that returns True when the caller wants the geodesic queries under
+    #: way to stop: they raise Interrupted at the next path (a thread handing the surface back).
+    should_stop = None
 
     def __init__(self, vertices, faces=None, *, triangles=None, triangle_face=None, name="mesh", like=None):
         self.name = name
@@ -269,8 +272,12 @@ class MeshSurface(Space):
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
         xs = np.broadcast_to(x, batch + x.shape[-1:]).reshape(-1, x.shape[-1])
         ys = np.broadcast_to(y, batch + y.shape[-1:]).reshape(-1, y.shape[-1])
-        out = np.array([function(a, b) for a, b in zip(xs, ys)]).reshape(batch + out_shape)
-        return out
+        out = np.array([self._checkpoint() or function(a, b) for a, b in zip(xs, ys)])
+        return out.reshape(batch + out_shape)
+
+    def _checkpoint(self):
+        if self.should_stop is not None and self.should_stop():
+            raise Interrupted(f"{self.name}: geodesic queries stopped on request")
 
     def path(self, x, y, near=None):
         """The shortest geodesic (a GeodesicPath) between surface points x and y (4,); `near`, a
@@ -335,6 +342,7 @@ class MeshSurface(Space):
                 key = (a.tobytes(), b.tobytes())
                 path = self._recent_paths.get(key)
                 if path is None:
+                    self._checkpoint()
                     path = self._remember(key, self._warm_path(a, b, previous[column]))
                 previous[column] = path
                 out[row, column] = path.point_at(float(ts[row, column]))
