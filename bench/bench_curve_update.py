@@ -1,10 +1,14 @@
-"""One live update of a curve on a sculpt, inside Blender: a sculpt-like edit of a noisy sphere of
-10^4 to 10^6 triangles, after which the curve rebinds and rebuilds, and a moved control point.
+"""Live updates of a curve on a sculpt, inside Blender: sculpt-like strokes on a noisy sphere of
+10^4 to 10^6 triangles (one on the far side, one across the curve), after which the curve rebinds
+and rebuilds, a moved control point, and an update in the worker thread.
 
     python bench/bench_curve_update.py [--levels 5 8]     (with the bpy wheel's Python)
 
-Each update is timed as a whole (the live link's rebuild), then by its parts: reading the evaluated
-mesh, its fingerprint, the surface set-up, rebinding the control points and evaluating the curve.
+Each update is timed as a whole (the live link's rebuild, at once), the one across the curve also
+by its parts: reading the evaluated mesh, its fingerprint, the incremental surface set-up,
+rebinding the control points and evaluating the curve, beside a fresh set-up. In the worker thread:
+how long the main thread is held, how long until the curve is kept, and how late a main-thread tick
+every 10 ms runs meanwhile (the interpreter is shared with the worker).
 """
 
 import argparse
@@ -44,12 +48,25 @@ def sculpt_object(level):
 
 
 def stroke(obj, vertices, centre, radius=0.15, height=0.02):
-    """A sculpt-like dab: vertices near `centre` pushed out along the radial direction."""
+    """A sculpt-like dab: vertices near `centre` pushed out along the radial direction (a brush
+    reaches about 2.6 radii)."""
     weight = np.exp(-np.sum((vertices - centre) ** 2, axis=1) / radius ** 2)
+    weight[weight < 1e-3] = 0.0
     moved = vertices * (1 + height * weight)[:, None]
     obj.data.vertices.foreach_set("co", moved.ravel())
     obj.data.update()
     return moved
+
+
+def main_thread_ticks(running, period=0.01):
+    """Delays (s) of a main-thread tick every `period` while `running()`: how long Python on the
+    main thread (a panel drawing, a handler) waits for the interpreter the worker shares."""
+    delays = []
+    while running():
+        start = time.perf_counter()
+        time.sleep(period)
+        delays.append(time.perf_counter() - start - period)
+    return np.array(delays) if delays else np.zeros(1)
 
 
 def main(argv=None):
@@ -64,6 +81,7 @@ def main(argv=None):
     for level in args.levels:
         sandbox.fresh_scene()
         mesh_curves._surfaces.clear()
+        mesh_curves.UPDATES_IN_WORKER = False
         obj, vertices = sculpt_object(level)
         name = f"sculpt {len(obj.data.polygons):,} tris"
         rng = np.random.default_rng(level)
@@ -76,28 +94,52 @@ def main(argv=None):
         _, seconds = timed(lambda: bpy.ops.mbezier.add_mesh_curve(picked=picked, samples=128))
         curve = bpy.context.active_object
         row("new curve (mesh set up, 128 samples)", seconds)
-        vertices = stroke(obj, vertices, start)
+        far_side = -start
+        vertices = stroke(obj, vertices, far_side)
         _, seconds = timed(bpy.context.view_layer.update)       # the live link rebuilds here
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
-        row("after a sculpt stroke: whole update", seconds)
+        row("a stroke on the far side: whole update", seconds)
+        across = np.mean([p["co"] for p in picked[1:3]], axis=0)
+        surface_before = mesh_curves._surfaces[next(reversed(mesh_curves._surfaces))]
+        vertices = stroke(obj, vertices, across * np.linalg.norm(start) / np.linalg.norm(across))
+        _, seconds = timed(bpy.context.view_layer.update)
+        assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
+        row("a stroke across the curve: whole update", seconds)
         depsgraph = bpy.context.evaluated_depsgraph_get()
-        (read, _), seconds = timed(lambda: (extension("operators.blender_io").mesh_triangles(obj, depsgraph), 0))
+        read, seconds = timed(lambda: mesh_curves.read_mesh(obj, depsgraph))
         row("  read evaluated mesh", seconds)
         _, seconds = timed(lambda: curves.fingerprint(read[0], read[1]))
         row("  fingerprint", seconds)
         surface, seconds = timed(lambda: extension("manifolds.mesh").MeshSurface(
-            read[0], triangles=read[1], triangle_face=read[2]))
-        _, more = timed(lambda: (surface.shortest_paths, surface.grid))
-        row("  surface set-up", seconds + more)
+            read[0], triangles=read[1], triangle_face=read[2], like=surface_before))
+        row(f"  surface set-up after the stroke ({len(surface._recent_paths)} of "
+            f"{len(surface_before._recent_paths)} paths kept)", seconds)
         stored = mesh_curves.stored_controls(curve.manifold_bezier)
         controls, seconds = timed(lambda: curves.bind(surface, stored[0] * 1.001, stored[1]))
         row("  rebind 4 control points", seconds)
         _, seconds = timed(lambda: mesh_curves.evaluate(surface, controls, curve.manifold_bezier))
         row("  evaluate the curve", seconds)
+        fresh, seconds = timed(lambda: extension("manifolds.mesh").MeshSurface(
+            read[0], triangles=read[1], triangle_face=read[2]))
+        _, more = timed(lambda: fresh.shortest_paths)
+        row("  (a fresh set-up of the same mesh)", seconds + more)
         moved = np.array(curve.manifold_bezier.controls[1].co) * 1.02 + 0.01
         _, seconds = timed(lambda: setattr(curve.manifold_bezier.controls[1], "co", tuple(moved)))
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
         row("a moved control point (surface kept)", seconds)
+
+        mesh_curves.UPDATES_IN_WORKER = True
+        vertices = stroke(obj, vertices, start, height=-0.02)
+        _, seconds = timed(bpy.context.view_layer.update)
+        row("in the worker thread: a stroke across, main thread busy", seconds)
+        start_wait = time.perf_counter()
+        delays = main_thread_ticks(lambda: mesh_curves.updating(curve))
+        mesh_curves.apply_finished()
+        row("  until the curve is kept", seconds + time.perf_counter() - start_wait)
+        assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
+        row(f"  main-thread tick delay while it runs, median ({len(delays)} ticks)", float(np.median(delays)))
+        row("  main-thread tick delay, max", float(delays.max()))
+        mesh_curves.UPDATES_IN_WORKER = None
 
 
 if __name__ == "__main__":

@@ -88,6 +88,14 @@ def stored_controls(settings):
     return positions, np.concatenate([triangles[:, None], barycentric], axis=1)
 
 
+def as_kept(surface, controls):
+    """Surface points as a curve keeps them (single-precision properties, read back by bind), so
+    that the paths evaluated now are the ones later updates look up."""
+    rounded = controls.astype(np.float32).astype(np.float64)
+    rounded[:, 0] = controls[:, 0]
+    return curves.bind(surface, surface.positions(rounded).astype(np.float32), rounded)
+
+
 def keep_curve(obj, surface, controls, positions):
     """Keep surface points (k, 4) as the curve's control points, with their positions, and the
     evaluated polyline as its shape, without rebuilding."""
@@ -207,8 +215,9 @@ def apply_finished():
             keep_curve(obj, *result)         # the depsgraph then reports it to surfaces along it
     for window in bpy.context.window_manager.windows:
         for area in window.screen.areas:
-            if area.type == 'VIEW_3D':
-                area.tag_redraw()           # the sidebar's "Updating" label
+            for region in area.regions if area.type == 'VIEW_3D' else ():
+                if region.type == 'UI':
+                    region.tag_redraw()     # the sidebar's "Updating" label, not the viewport
     return POLL_INTERVAL if WORKER.busy() else None
 
 
@@ -300,7 +309,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
             positions, source = self._positions(context, mesh_obj)
             with WORKER.engine():
                 surface = surface_of(mesh_obj, context.evaluated_depsgraph_get())
-                controls = curves.bind(surface, positions)
+                controls = as_kept(surface, curves.bind(surface, positions))
                 points, _, _ = evaluate(surface, controls, self)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
@@ -478,6 +487,7 @@ class ControlEdit:
                 surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
                 controls = curves.bind(surface, *stored_controls(settings))
                 changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
+                changed = as_kept(surface, changed)
                 positions, _, _ = evaluate(surface, changed, settings)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))

@@ -33,7 +33,8 @@ def bind(surface, positions, points=None, tolerance=None):
     surface points they were bound to before (k, 4) or None.
 
     A stored surface point is kept where it still lies on this surface at its position (the same
-    mesh, the point not moved); every other control rebinds to the surface point nearest its
+    mesh, the point not moved), its barycentric coordinates scaled to sum to 1 (they may have been
+    stored in single precision); every other control rebinds to the surface point nearest its
     position (after a sculpt, an edit, a modifier change, or a moved control)."""
     positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     tolerance = 1e-6 * surface.scale if tolerance is None else tolerance
@@ -43,8 +44,12 @@ def bind(surface, positions, points=None, tolerance=None):
         points = np.asarray(points, dtype=np.float64).reshape(-1, 4)
         triangle = points[:, 0]
         usable = (triangle == np.round(triangle)) & (triangle >= 0) & (triangle < len(surface.triangles))
-        usable &= np.abs(points[:, 1:].sum(axis=1) - 1.0) < 1e-9
+        total = points[:, 1:].sum(axis=1)
+        usable &= (np.abs(total - 1.0) < 1e-6) & (points[:, 1:].min(axis=1) >= 0)
         if usable.any():
+            # rescaled only where off by more than rounding, so that kept points stay bit for bit
+            scale = np.where(usable & (np.abs(total - 1.0) > 1e-15), total, 1.0)
+            points = np.concatenate([points[:, :1], points[:, 1:] / scale[:, None]], axis=1)
             moved = np.linalg.norm(surface.positions(points[usable]) - positions[usable], axis=1)
             keep = np.flatnonzero(usable)[moved <= tolerance]
             bound[keep], stale[keep] = points[keep], False

@@ -152,3 +152,31 @@ def test_an_operator_takes_the_engine_from_a_running_update(torus, in_worker):
     in_worker.apply_finished()
     assert len(curve.manifold_bezier.controls) == 5
     assert len(curve_points(curve)) == 29 * 4 - 3               # four segments sharing their ends
+
+
+def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
+    """Moving vertices on the far side of the torus: the update sets the mesh up from the last
+    one and finds every path of the curve kept (its control points are read back as stored), so
+    the curve is the same bit for bit."""
+    mesh_curves = extension("mesh_curves")
+    mesh_curves._surfaces.clear()                          # only this curve's paths remembered
+    angles = np.array([0.2, 0.45, 0.7])                    # a short curve up the torus' outside
+    picked = [{"name": f"p{i}", "co": (1.268 * np.cos(a), 1.268 * np.sin(a), 0.225)} for i, a in enumerate(angles)]
+    curve = add_curve(samples=17, picked=picked)
+    shape = curve_points(curve).copy()
+    before = next(reversed(mesh_curves._surfaces.values()))
+    flat = np.empty(3 * len(torus.data.vertices))
+    torus.data.vertices.foreach_get("co", flat)
+    positions = flat.reshape(-1, 3)
+    gaps = np.linalg.norm(positions[:, None] - (np.array(curve.matrix_world.inverted()) @ np.c_[
+        curve_points(curve), np.ones(len(shape))].T).T[None, :, :3], axis=2)
+    far = gaps.min(axis=1) > 0.6
+    assert 20 < far.sum() < len(positions)
+    positions[far] *= 1.05
+    torus.data.vertices.foreach_set("co", positions.ravel())
+    torus.data.update()
+    bpy.context.view_layer.update()
+    after = next(reversed(mesh_curves._surfaces.values()))
+    assert after is not before and after.topology is before.topology
+    assert len(after._recent_paths) == len(before._recent_paths) > 0
+    assert np.array_equal(curve_points(curve), shape) and curve.manifold_bezier.status == ""
