@@ -10,7 +10,6 @@ vertex only where both its angles are at least π. The first sleeve follows the 
 path, which puts the result in the homotopy class of the globally shortest path in practice.
 """
 
-import heapq
 import math
 from dataclasses import dataclass
 
@@ -128,7 +127,7 @@ class ShortestPaths:
         tables are shared, the search state is not."""
         other = object.__new__(ShortestPaths)
         other.__dict__.update(self.__dict__)
-        other.mesh, other._best = mesh, None
+        other.mesh, other._best = mesh, None                  # with it the search's parents
         return other
 
     # -- the first sleeve ------------------------------------------------------------------------
@@ -156,72 +155,131 @@ class ShortestPaths:
         distance = np.linalg.norm(positions - self.mesh.positions(point), axis=1)
         return nodes.tolist(), positions, distance.tolist(), triangle
 
+    def _node_positions(self, nodes):
+        """Positions (m, 3) of graph nodes: vertices, and Steiner points at fraction (s + 1) /
+        (steiner + 1) along their edge's canonical half-edge."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        vertices = self.mesh.vertices
+        out = np.empty((len(nodes), 3))
+        on_vertex = nodes < self.vertex_count
+        out[on_vertex] = vertices[nodes[on_vertex]]
+        steiner = nodes[~on_vertex] - self.vertex_count
+        half = self.edge_half[steiner // self.steiner]
+        fraction = ((steiner % self.steiner + 1) / (self.steiner + 1))[:, None]
+        out[~on_vertex] = (1 - fraction) * vertices[self.topo.origin[half]] + fraction * vertices[self.topo.target[half]]
+        return out
+
+    def _nodes_triangles(self, nodes):
+        """The triangles (with repeats) that hold any of the graph nodes on their boundary."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        on_vertex = nodes[nodes < self.vertex_count]
+        low, high = self.vertex_offsets[on_vertex], self.vertex_offsets[on_vertex + 1]
+        counts = high - low
+        fans = self.vertex_triangles[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
+        half = self.edge_half[(nodes[nodes >= self.vertex_count] - self.vertex_count) // self.steiner]
+        twin = self.topo.twin[half]
+        return np.concatenate([fans, half // 3, twin[twin >= 0] // 3])
+
     def _graph_path(self, source, target, blocked=None):
-        """A* over vertices and Steiner points on edges (segments inside single triangles), from
-        the source to the target, not crossing the triangles in `blocked` (a boolean mask).
-        Returns the node list and, per step, a triangle holding it."""
+        """Shortest path over vertices and Steiner points on edges (segments inside single
+        triangles), from the source to the target, not crossing the triangles in `blocked` (a
+        boolean mask). Returns the node list and, per step, a triangle holding it."""
         if self._best is None:
-            self._best = np.full(self.vertex_count + self.steiner * len(self.edge_half), math.inf)
-        best = self._best
+            count = self.vertex_count + self.steiner * len(self.edge_half)
+            self._best = np.full(count, math.inf)
+            self._parent = np.full(count, -1, dtype=np.int64)
+            self._via = np.full(count, -1, dtype=np.int64)
         touched = []
         try:
-            return self._search(source, target, best, touched, blocked)
+            return self._search(source, target, touched, blocked)
         finally:
-            best[touched] = math.inf
+            for nodes in touched:
+                self._best[nodes] = math.inf
 
-    def _search(self, source, target, best, touched, blocked):
+    def _search(self, source, target, touched, blocked):
+        """A* with the straight-line distance to the target as its bound, a whole front of nodes
+        at a time: every triangle around the nodes improved last round relaxes all pairs of its
+        boundary nodes at once. A node is expanded again whenever its cost improves, so the
+        result is the graph's shortest path; the rounds end when no front node can still beat
+        the best cost to the target."""
+        best, parent, via = self._best, self._parent, self._via
         t_pos = self.mesh.positions(target)
         finish_nodes, _, finish_cost, _ = self._ends(target)
-        finish = dict(zip(finish_nodes, finish_cost))
+        finish = np.full(len(finish_nodes), 0.0)
+        finish_nodes, finish[:] = np.asarray(finish_nodes, dtype=np.int64), finish_cost
         start_nodes, start_positions, start_cost, s_tri = self._ends(source)
-        parent, via, where = {}, {}, {}
-        heap = []
-        for node, position, cost in zip(start_nodes, start_positions, start_cost):
-            if cost < best[node]:
-                best[node], parent[node], via[node], where[node] = cost, -1, s_tri, position
-                touched.append(node)
-                heapq.heappush(heap, (cost + float(np.linalg.norm(position - t_pos)), cost, node))
-        answer, answer_cost = None, math.inf
+        front = np.asarray(start_nodes, dtype=np.int64)
+        best[front], parent[front], via[front] = start_cost, -1, s_tri
+        touched.append(front)
+        upper = float(np.min(best[finish_nodes] + finish))
         width = self.triangle_nodes.shape[1]
-        while heap:
-            estimate, cost, u = heapq.heappop(heap)
-            if estimate >= answer_cost:
+        slack = 1e-12 * self.mesh.scale
+        step = self.BUCKET * self.mesh.typical_edge
+        waiting = np.empty(0, dtype=np.int64)
+        waiting_bound = np.empty(0)
+        front_bound = best[front] + np.sqrt(np.sum((self._node_positions(front) - t_pos) ** 2, axis=1))
+        while True:
+            # expand the nodes whose bound lies within one bucket of the lowest (Δ-stepping), the
+            # others wait; a waiting node improved since is in the front already
+            waiting = np.concatenate([waiting, front])
+            waiting_bound = np.concatenate([waiting_bound, front_bound])
+            keep = waiting_bound < upper
+            waiting, waiting_bound = waiting[keep], waiting_bound[keep]
+            if not len(waiting):
                 break
-            if cost > best[u]:
-                continue
-            if u in finish and cost + finish[u] < answer_cost:
-                answer, answer_cost = u, cost + finish[u]
-            triangles = self._node_triangles(u)
+            now = waiting_bound <= waiting_bound.min() + step
+            front = np.unique(waiting[now])
+            waiting, waiting_bound = waiting[~now], waiting_bound[~now]
+            triangles = np.unique(self._nodes_triangles(front))
             if blocked is not None:
-                triangles = [t for t in triangles if not blocked[t]]
-                if not triangles:
-                    continue
-            candidates = self.triangle_nodes[triangles].reshape(-1)
-            positions = self._triangle_node_positions(triangles).reshape(-1, 3)
-            new = cost + np.sqrt(np.sum((positions - where[u]) ** 2, axis=1))
-            better = np.flatnonzero(new < best[candidates])
+                triangles = triangles[~blocked[triangles]]
+            nodes = self.triangle_nodes[triangles]                           # (m, w)
+            positions = self._triangle_node_positions(triangles)            # (m, w, 3)
+            cost, source_node = self._relax(nodes, positions)
+            reached = nodes.ravel()
+            better = np.flatnonzero(cost < best[reached] - slack)
             if len(better) == 0:
+                front, front_bound = front[:0], front_bound[:0]
                 continue
-            # a node may appear in two of the triangles: keep its smallest cost
-            order = better[np.argsort(new[better], kind="stable")]
-            _, first = np.unique(candidates[order], return_index=True)
+            order = better[np.argsort(cost[better], kind="stable")]
+            _, first = np.unique(reached[order], return_index=True)          # each node's cheapest
             better = order[first]
-            nodes = candidates[better]
-            best[nodes] = new[better]
-            touched.extend(nodes.tolist())
-            estimates = new[better] + np.sqrt(np.sum((positions[better] - t_pos) ** 2, axis=1))
-            owners = np.asarray(triangles)[better // width]
-            for w, c, e, owner, index in zip(nodes.tolist(), new[better].tolist(), estimates.tolist(),
-                                             owners.tolist(), better.tolist()):
-                parent[w], via[w], where[w] = u, owner, positions[index]
-                heapq.heappush(heap, (e, c, w))
-        if answer is None:
+            improved = reached[better]
+            best[improved] = cost[better]
+            parent[improved] = source_node[better]
+            via[improved] = triangles[better // width]
+            touched.append(improved)
+            upper = min(upper, float(np.min(best[finish_nodes] + finish)))
+            front_bound = cost[better] + np.sqrt(np.sum((positions.reshape(-1, 3)[better] - t_pos) ** 2, axis=1))
+            front = improved
+        if not math.isfinite(upper):
             raise ManifoldError("geodesic: the two points lie on different connected components")
+        answer = int(finish_nodes[np.argmin(best[finish_nodes] + finish)])
         nodes, triangles = [answer], []
         while parent[nodes[-1]] != -1:
-            triangles.append(via[nodes[-1]])
-            nodes.append(parent[nodes[-1]])
+            triangles.append(int(via[nodes[-1]]))
+            nodes.append(int(parent[nodes[-1]]))
         return nodes[::-1], triangles[::-1]
+
+    #: Width of the search's buckets, in typical edge lengths: nodes whose bound lies within one
+    #: bucket of the lowest are expanded together.
+    BUCKET = 0.5
+
+    def _relax(self, nodes, positions, chunk=2048):
+        """For the boundary nodes (m, w) of triangles at `positions` (m, w, 3): each node's
+        cheapest cost through another node of the same triangle, and that node (both (m·w,))."""
+        best = self._best
+        cost, source = np.empty(nodes.size), np.empty(nodes.size, dtype=np.int64)
+        width = nodes.shape[1]
+        for first in range(0, len(nodes), chunk):
+            block, at = nodes[first:first + chunk], positions[first:first + chunk]
+            gaps = np.sqrt(np.sum((at[:, :, None] - at[:, None]) ** 2, axis=3))
+            through = best[block][:, :, None] + gaps                         # from node i to node j
+            origin = np.argmin(through, axis=1)
+            span = slice(first * width, (first + len(block)) * width)
+            cost[span] = np.take_along_axis(through, origin[:, None], axis=1).ravel()
+            source[span] = np.take_along_axis(block, origin, axis=1).ravel()
+        return cost, source
 
     def _walk(self, vertex, from_triangle, to_triangle, step):
         """Triangles around `vertex` from one triangle to another (inclusive) in one rotational
@@ -422,16 +480,20 @@ class ShortestPaths:
             sleeve = sleeve[:first] + way + sleeve[last + 1:]
         return _without_backtracking(sleeve)
 
-    def _far_side_angle(self, sleeve, corners, path, k):
+    def _view(self, sleeve, corners):
+        return self.mesh.triangles[sleeve].tolist(), corners.tolist(), self.mesh.corner_angle[sleeve].tolist()
+
+    def _far_side_angle(self, view, path, k):
         """At bend k of the path (a vertex), the surface angle on the side away from the sleeve,
-        and the sleeve run around that vertex."""
-        mesh = self.mesh
+        and the sleeve run around that vertex. `view` is the sleeve as Python lists (this runs at
+        every bend of every reroute): its triangles' vertices, 2D corners and corner angles."""
+        rows, _, angles = view
         vertex = path[k][1]
-        first, last = _run_at(mesh.triangles, sleeve, vertex, path[k][2])
-        inward = _wedge_offset(mesh, sleeve, corners, first, vertex, path[k - 1][0], first_side=True)
-        outward = _wedge_offset(mesh, sleeve, corners, last, vertex, path[k + 1][0], first_side=False)
-        through_sleeve = self._angle(vertex, sleeve[first:last + 1]) - inward - outward
-        return mesh.angle_sum[vertex] - through_sleeve, first, last
+        first, last = _run_at(rows, vertex, path[k][2])
+        inward = _wedge_offset(view, first, vertex, path[k - 1][0], first_side=True)
+        outward = _wedge_offset(view, last, vertex, path[k + 1][0], first_side=False)
+        around = sum(angles[j][rows[j].index(vertex)] for j in range(first, last + 1))
+        return self.mesh.angle_sum[vertex] - (around - inward - outward), first, last
 
     def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
@@ -456,11 +518,12 @@ class ShortestPaths:
             # reroute round every bend that is not locally shortest at once (their runs do not
             # overlap), then unfold again
             changes, reach = [], -1
+            view = self._view(sleeve, corners)
             for k in range(1, len(path) - 1):
                 vertex = path[k][1]
                 if vertex < 0 or vertex in settled or mesh.topology.is_boundary_vertex[vertex]:
                     continue
-                far, first, last = self._far_side_angle(sleeve, corners, path, k)
+                far, first, last = self._far_side_angle(view, path, k)
                 if far < math.pi - ANGLE_SLACK and first > reach:
                     way = self._way_round(sleeve, first, last, vertex)
                     if way is not None:
@@ -612,10 +675,6 @@ class ShortestPaths:
                             direction / norm if norm > 0 else direction)
 
 
-def _cross(u, v):
-    return float(u[0] * v[1] - u[1] * v[0])
-
-
 def _run_starts(values):
     """For each entry, the index where its run of equal consecutive values starts."""
     change = np.concatenate([[True], values[1:] != values[:-1]])
@@ -680,38 +739,32 @@ def _without_backtracking(sleeve):
     return out
 
 
-def _run_at(triangles, sleeve, vertex, portal_index):
-    """The maximal block of consecutive sleeve triangles around `vertex` that holds portal
-    `portal_index` (between sleeve triangles portal_index and portal_index + 1)."""
-    def has(j):
-        row = triangles[sleeve[j]]
-        return row[0] == vertex or row[1] == vertex or row[2] == vertex
+def _run_at(rows, vertex, portal_index):
+    """The maximal block of consecutive sleeve triangles (their vertex lists `rows`) around
+    `vertex` that holds portal `portal_index` (between sleeve triangles portal_index and
+    portal_index + 1)."""
     first = last = max(portal_index, 0)
-    while first > 0 and has(first - 1):
+    while first > 0 and vertex in rows[first - 1]:
         first -= 1
-    while last + 1 < len(sleeve) and has(last + 1):
+    while last + 1 < len(rows) and vertex in rows[last + 1]:
         last += 1
     return first, last
 
 
-def _wedge_offset(mesh, sleeve, corners, j, vertex, toward, first_side):
+def _wedge_offset(view, j, vertex, toward, first_side):
     """Angle at `vertex` inside sleeve triangle j between its outer edge (the one not shared with
     the run's neighbour) and the direction to the 2D point `toward`."""
-    triangle = sleeve[j]
-    k = list(mesh.triangles[triangle]).index(vertex)
-    here = corners[j, k]
+    rows, corners, angles = view
+    row = rows[j]
+    k = row.index(vertex)
+    hx, hy = corners[j][k]
     # a run has two or more triangles, so the first has a successor and the last a predecessor
-    shared_with = sleeve[j + 1] if first_side else sleeve[j - 1]
-    ends = [(k + 1) % 3, (k + 2) % 3]
-    outer = ends[0]
-    for e in ends:
-        if int(mesh.triangles[triangle, e]) in mesh.triangles[shared_with]:
-            outer = ends[1] if e == ends[0] else ends[0]
-            break
-    edge = corners[j, outer] - here
-    aim = toward - here
-    angle = math.atan2(abs(_cross(edge, aim)), float(edge @ aim))
-    return min(max(angle, 0.0), float(mesh.corner_angle[triangle, k]))
+    shared = rows[j + 1] if first_side else rows[j - 1]
+    after, before = (k + 1) % 3, (k + 2) % 3
+    ex, ey = corners[j][before if row[after] in shared else after]
+    ex, ey, ax, ay = ex - hx, ey - hy, float(toward[0]) - hx, float(toward[1]) - hy
+    angle = math.atan2(abs(ex * ay - ey * ax), ex * ax + ey * ay)
+    return min(max(angle, 0.0), angles[j][k])
 
 
 def _express_in(mesh, point, triangle):

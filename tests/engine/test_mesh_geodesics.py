@@ -123,7 +123,7 @@ def _bend_angles(paths, source, target):
     out = []
     for k in range(1, len(path) - 1):
         if not paths.mesh.topology.is_boundary_vertex[path[k][1]]:
-            out.append(paths._far_side_angle(sleeve, corners, path, k)[0])
+            out.append(paths._far_side_angle(paths._view(sleeve, corners), path, k)[0])
     return out
 
 
