@@ -101,7 +101,9 @@ def main(argv=None):
         for kind, vertices in (("icosphere", base_vertices), ("sculpt", sculpt(base_vertices))):
             name = f"{kind} {len(faces):,} tris"
             mesh, seconds, memory = measure(lambda: MeshSurface(vertices, triangles=faces))
-            _, more, _ = measure(lambda: (mesh.shortest_paths, mesh.grid), memory=False)
+            # what shortest paths need; the closest-point grid is built on the first query of
+            # many points (a few are answered without it), as potpourri3d builds no such index
+            _, more, _ = measure(lambda: mesh.shortest_paths, memory=False)
             reference = None
             if pp3d is not None:
                 reference, ref_seconds, _ = measure(lambda: pp3d.EdgeFlipGeodesicSolver(vertices, faces), memory=False)

@@ -273,7 +273,8 @@ class ShortestPaths:
         width = nodes.shape[1]
         for first in range(0, len(nodes), chunk):
             block, at = nodes[first:first + chunk], positions[first:first + chunk]
-            gaps = np.sqrt(np.sum((at[:, :, None] - at[:, None]) ** 2, axis=3))
+            step = at[:, :, None] - at[:, None]
+            gaps = np.sqrt(np.einsum("mijx,mijx->mij", step, step))
             through = best[block][:, :, None] + gaps                         # from node i to node j
             origin = np.argmin(through, axis=1)
             span = slice(first * width, (first + len(block)) * width)

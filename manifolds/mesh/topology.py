@@ -106,8 +106,11 @@ class Topology:
         self.target = triangles[:, [1, 2, 0]].reshape(-1)           # half-edge end vertex
         self.twin = self._pair_half_edges()
         self.triangle_of = np.arange(count) // 3
-        self.component = connected_labels(len(triangles), *self._triangle_links())
         self._check_vertices()
+        # triangles meet only across edges once every vertex has one fan, so components of the
+        # vertex graph (each edge once) are the triangles' components, at half the cost
+        edges = np.flatnonzero((self.twin < 0) | (np.arange(count) < self.twin))
+        self.component = connected_labels(vertex_count, self.origin[edges], self.target[edges])[triangles[:, 0]]
 
     def _face(self, half_edge):
         return int(self.triangle_face[half_edge // 3])
@@ -139,10 +142,6 @@ class Topology:
                 f"{int(self.vertex_label[self.target[first[i]]])} (in Blender: Mesh > Normals > Recalculate Outside)")
         twin[first], twin[second] = second, first
         return twin
-
-    def _triangle_links(self):
-        inner = np.flatnonzero(self.twin >= 0)
-        return inner // 3, self.twin[inner] // 3
 
     def rotate(self, corner):
         """The corner at the same vertex in the next triangle counter-clockwise, or −1 at the
