@@ -18,7 +18,7 @@ from ..manifolds import Interrupted
 
 class Worker:
     def __init__(self):
-        self._engine = threading.Lock()
+        self._engine = threading.RLock()      # re-entered by handlers the main thread runs
         self._state = threading.Condition()
         self._stop_running = threading.Event()
         self._waiting = {}              # key → (generation, work) not started yet

@@ -31,10 +31,10 @@ def worker(addon):
 
 
 def test_a_newer_job_replaces_one_not_started(worker):
-    """While the main thread holds the engine nothing starts; of two jobs for one key only the
-    newer runs; a job of another key runs too."""
+    """While the main thread holds the engine (even twice over) nothing starts; of two jobs for
+    one key only the newer runs; a job of another key runs too."""
     runs = []
-    with worker.engine():
+    with worker.engine(), worker.engine():           # re-entered, as by a handler on the main thread
         worker.submit("curve", lambda should_stop: runs.append(1) or 1)
         worker.submit("curve", lambda should_stop: runs.append(2) or 2)
         worker.submit("other", lambda should_stop: runs.append(3) or 3)
