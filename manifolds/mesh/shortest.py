@@ -197,17 +197,16 @@ class ShortestPaths:
                 self._best[nodes] = math.inf
 
     def _search(self, source, target, touched, blocked):
-        """A* with the straight-line distance to the target as its bound, a whole front of nodes
-        at a time: every triangle around the nodes improved last round relaxes all pairs of its
-        boundary nodes at once. A node is expanded again whenever its cost improves, so the
-        result is the graph's shortest path; the rounds end when no front node can still beat
-        the best cost to the target."""
+        """A* with the straight-line distance to the target as its bound, a bucket of nodes at a
+        time: each round expands the waiting nodes whose bound lies within BUCKET edges of the
+        lowest, and every triangle around them relaxes all pairs of its boundary nodes at once.
+        A node waits again whenever its cost improves, so the result is the graph's shortest
+        path; the rounds end when no waiting node can still beat the best cost to the target."""
         best, parent, via = self._best, self._parent, self._via
         t_pos = self.mesh.positions(target)
-        finish_nodes, _, finish_cost, _ = self._ends(target)
-        finish = np.full(len(finish_nodes), 0.0)
-        finish_nodes, finish[:] = np.asarray(finish_nodes, dtype=np.int64), finish_cost
-        start_nodes, start_positions, start_cost, s_tri = self._ends(source)
+        finish_nodes, _, finish, _ = self._ends(target)
+        finish_nodes, finish = np.asarray(finish_nodes, dtype=np.int64), np.asarray(finish, dtype=np.float64)
+        start_nodes, _, start_cost, s_tri = self._ends(source)
         front = np.asarray(start_nodes, dtype=np.int64)
         best[front], parent[front], via[front] = start_cost, -1, s_tri
         touched.append(front)
