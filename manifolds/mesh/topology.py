@@ -11,7 +11,9 @@ from ..errors import ManifoldError
 
 def connected_labels(count, a, b):
     """Connected components of the graph on `count` nodes with edges (a[i], b[i]): each node's
-    label is the smallest node of its component. Vectorised hooking and pointer jumping."""
+    label is the smallest node of its component. Vectorised hooking and pointer jumping: every
+    edge between two trees hooks the larger root under the smaller (which of several smaller
+    roots does not matter), then every node jumps to its root; edges inside one tree drop out."""
     parent = np.arange(count)
     a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
     while True:
@@ -19,8 +21,8 @@ def connected_labels(count, a, b):
         differ = pa != pb
         if not np.any(differ):
             return parent
-        low, high = np.minimum(pa[differ], pb[differ]), np.maximum(pa[differ], pb[differ])
-        np.minimum.at(parent, high, low)
+        a, b, pa, pb = a[differ], b[differ], pa[differ], pb[differ]
+        parent[np.maximum(pa, pb)] = np.minimum(pa, pb)
         while True:
             jumped = parent[parent]
             if np.array_equal(jumped, parent):
