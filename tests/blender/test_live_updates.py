@@ -180,3 +180,35 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     assert after is not before and after.topology is before.topology
     assert len(after._recent_paths) == len(before._recent_paths) > 0
     assert np.array_equal(curve_points(curve), shape) and curve.manifold_bezier.status == ""
+
+
+def test_the_evaluated_mesh_is_read_as_blender_triangulates_it(scene):
+    """Both ways of reading a mesh give Blender's loop triangles: the attribute arrays of a mesh
+    of triangles, and the loop triangles themselves for quads (a torus) after its triangulation."""
+    import bmesh
+    io = extension("blender_io")
+    bpy.ops.mesh.primitive_torus_add(major_segments=24, minor_segments=8)
+    obj = bpy.context.active_object
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+
+    def loop_triangles():
+        mesh = obj.evaluated_get(depsgraph).to_mesh()
+        triangles = np.array([t.vertices[:] for t in mesh.loop_triangles])
+        polygons = np.array([t.polygon_index for t in mesh.loop_triangles])
+        positions = np.array([v.co[:] for v in mesh.vertices])
+        obj.evaluated_get(depsgraph).to_mesh_clear()
+        return positions, triangles, polygons
+
+    for _ in range(2):                                   # quads, then the same torus in triangles
+        vertices, triangles, polygons = io.mesh_triangles(obj, depsgraph)
+        expected = loop_triangles()
+        assert np.array_equal(vertices, expected[0]) and vertices.dtype == np.float64
+        assert np.array_equal(triangles, expected[1]) and np.array_equal(polygons, expected[2])
+        bm = bmesh.new()
+        bm.from_mesh(obj.data)
+        bmesh.ops.triangulate(bm, faces=bm.faces)
+        bm.to_mesh(obj.data)
+        bm.free()
+        obj.data.update()
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+    assert len(obj.data.polygons) == len(triangles)
