@@ -160,17 +160,8 @@ class Topology:
 
     def _check_vertices(self):
         corners = np.arange(len(self.origin))
-        nxt = self.rotate(corners)
-        linked = nxt >= 0
-        labels = connected_labels(len(corners), corners[linked], nxt[linked])
-        # each fan of corners has one root (its smallest corner): count the roots per vertex
-        fan_count = np.bincount(self.origin[labels == corners], minlength=self.vertex_count)
-        if np.any(fan_count > 1):
-            v = int(np.argmax(fan_count > 1))
-            faces = sorted({self._face(c) for c in corners[self.origin == v]})
-            raise ManifoldError(f"mesh: non-manifold vertex {int(self.vertex_label[v])}: its faces {faces} form "
-                                f"{int(fan_count[v])} separate fans that meet only at the vertex")
-        used = np.bincount(self.origin, minlength=self.vertex_count) > 0
+        degree = np.bincount(self.origin, minlength=self.vertex_count)
+        used = degree > 0
         self.vertex_used = used
         boundary = np.zeros(self.vertex_count, dtype=bool)
         boundary[self.origin[self.twin < 0]] = True
@@ -182,6 +173,40 @@ class Topology:
         boundary_start = corners[self.rotate_back(corners) < 0]
         start[self.origin[boundary_start]] = boundary_start
         self.vertex_corner = start
+        # one fan per vertex: that walk, made for all vertices at once, meets every corner
+        short = np.flatnonzero(self._walk_lengths(start[used]) < degree[used])
+        if len(short):
+            v = int(np.flatnonzero(used)[short[0]])
+            faces = sorted({self._face(c) for c in corners[self.origin == v]})
+            raise ManifoldError(f"mesh: non-manifold vertex {int(self.vertex_label[v])}: its faces {faces} form "
+                                f"{self._fan_count(v)} separate fans that meet only at the vertex")
+
+    def _walk_lengths(self, first):
+        """How many corners a counter-clockwise walk from each corner in `first` visits before
+        the boundary stops it or it comes back round."""
+        length = np.ones(len(first), dtype=np.int64)
+        active = np.arange(len(first))
+        current = first.copy()
+        while len(active):
+            current = self.rotate(current)
+            going = (current >= 0) & (current != first[active])
+            active, current = active[going], current[going]
+            length[active] += 1
+        return length
+
+    def _fan_count(self, vertex):
+        """The number of separate fans of corners around a vertex (for the error message)."""
+        left = set(np.flatnonzero(self.origin == vertex).tolist())
+        fans = 0
+        while left:
+            fans += 1
+            seed = left.pop()
+            for step in (self.rotate, self.rotate_back):
+                corner = int(step(seed))
+                while corner >= 0 and corner in left:
+                    left.discard(corner)
+                    corner = int(step(corner))
+        return fans
 
     def fan(self, vertex):
         """The corners around `vertex`, counter-clockwise, starting at the boundary if any."""
