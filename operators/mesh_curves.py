@@ -110,14 +110,21 @@ def keep_curve(obj, surface, controls, positions):
     settings.status = ""
 
 
+def _mesh_gone(settings):
+    """Whether a curve's mesh is missing (then said in its status)."""
+    if settings.mesh is not None and settings.mesh.type == 'MESH':
+        return False
+    settings.status = "the curve's mesh is gone: pick a mesh object in the panel"
+    return True
+
+
 def rebuild(obj, depsgraph=None):
     """Re-evaluate a curve on a mesh from the settings and control points stored on it, rebinding
     the controls to the mesh as it is now, at once. Returns an error text (kept in
     settings.status) or ""; on failure the last good curve stays."""
     settings = obj.manifold_bezier
     mesh_obj = settings.mesh
-    if mesh_obj is None or mesh_obj.type != 'MESH':
-        settings.status = "the curve's mesh is gone: pick a mesh object in the panel"
+    if _mesh_gone(settings):
         return settings.status
     WORKER.supersede(obj.name_full)
     window_manager = bpy.context.window_manager
@@ -171,8 +178,7 @@ def rebuild_later(obj, depsgraph=None, asynchronous=None):
     if not _in_worker(asynchronous):
         return rebuild(obj, depsgraph)
     mesh_obj = settings.mesh
-    if mesh_obj is None or mesh_obj.type != 'MESH':
-        settings.status = "the curve's mesh is gone: pick a mesh object in the panel"
+    if _mesh_gone(settings):
         return settings.status
     try:
         geometry = read_mesh(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())

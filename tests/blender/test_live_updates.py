@@ -11,7 +11,9 @@ import pytest
 import sandbox
 
 import manifolds
-from test_mesh_curve_ops import activate, add_curve, curve_points, evaluated_surface, ring_empties
+from test_mesh_curve_ops import (activate, add_curve, curve_points, curve_with_tube, evaluated_surface, ring_empties,
+                                 tube_radius_error)
+from test_mesh_curve_ops import torus  # noqa: F401  (the fixture)
 
 
 def extension(module):
@@ -88,30 +90,10 @@ def in_worker(monkeypatch):
     mesh_curves.WORKER.finished()
 
 
-@pytest.fixture
-def torus(scene):
-    bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16, major_radius=1.0, minor_radius=0.35)
-    return bpy.context.active_object
-
-
-def tube_radius_error(tube, curve, radius, sides):
-    flat = np.empty(len(tube.data.vertices) * 3)
-    tube.data.vertices.foreach_get("co", flat)
-    rings = flat.reshape(-1, sides, 3)
-    spine = curve_points(curve) @ np.array(curve.matrix_world)[:3, :3].T + np.array(curve.matrix_world)[:3, 3]
-    return np.abs(np.linalg.norm(rings - spine[:, None], axis=2) - radius).max()
-
-
 def test_a_modifier_change_updates_the_curve_through_the_worker(torus, in_worker):
     """The change starts an update; the curve stays as it was until the main thread applies the
     result, then lies on the displaced mesh, and a tube along it follows."""
-    ring_empties(torus, 4)
-    curve = add_curve(samples=17, offset=0.05)
-    activate(curve)
-    before = set(bpy.data.objects)
-    assert bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', along_curve=True, radius=0.03,
-                                       sides=8, caps=False) == {'FINISHED'}
-    (tube,) = set(bpy.data.objects) - before
+    curve, tube = curve_with_tube(torus)
     shape = curve_points(curve).copy()
     torus.modifiers.new("Displace", 'DISPLACE').strength = 0.2
     bpy.context.view_layer.update()
@@ -120,7 +102,7 @@ def test_a_modifier_change_updates_the_curve_through_the_worker(torus, in_worker
     assert in_worker.apply_finished() is None                    # nothing left to look for
     assert np.abs(curve_points(curve) - shape).max() > 0.1 and curve.manifold_bezier.status == ""
     bpy.context.view_layer.update()                              # reported to the tube's handler
-    assert tube_radius_error(tube, curve, 0.03, 8) < 1e-5
+    assert tube_radius_error(tube, curve) < 1e-5
     fresh = evaluated_surface(torus)
     lifted = curve_points(curve) - 0.05 * fresh.normals_at(fresh.closest_points(curve_points(curve))[0])
     assert fresh.closest_points(lifted)[1].max() < 1e-3

@@ -354,26 +354,36 @@ def test_overlay_shows_the_active_curves_control_points(torus):
     assert np.abs(line - (stored_positions(obj) + (0, 2, 0))).max() < 1e-6
 
 
-def test_a_canal_tube_follows_a_curve_on_a_sculpt(torus):
+TUBE_RADIUS, TUBE_SIDES = 0.03, 8
+
+
+def curve_with_tube(torus):
+    """A curve on the torus, lifted by 0.05, and an open canal tube along it."""
     ring_empties(torus, 4)
     curve = add_curve(samples=17, offset=0.05)
     activate(curve)
     before = set(bpy.data.objects)
-    assert bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', along_curve=True, radius=0.03,
-                                       sides=8, caps=False) == {'FINISHED'}
+    assert bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', along_curve=True, radius=TUBE_RADIUS,
+                                       sides=TUBE_SIDES, caps=False) == {'FINISHED'}
     (tube,) = set(bpy.data.objects) - before
+    return curve, tube
 
-    def tube_radius_error():
-        flat = np.empty(len(tube.data.vertices) * 3)
-        tube.data.vertices.foreach_get("co", flat)
-        rings = flat.reshape(-1, 8, 3)
-        spine = curve_points(curve) @ np.array(curve.matrix_world)[:3, :3].T + np.array(curve.matrix_world)[:3, 3]
-        return np.abs(np.linalg.norm(rings - spine[:, None], axis=2) - 0.03).max()
 
-    assert tube_radius_error() < 1e-5
+def tube_radius_error(tube, curve):
+    """How far the tube's rings are from lying at its radius round the curve's points."""
+    flat = np.empty(len(tube.data.vertices) * 3)
+    tube.data.vertices.foreach_get("co", flat)
+    rings = flat.reshape(-1, TUBE_SIDES, 3)
+    spine = curve_points(curve) @ np.array(curve.matrix_world)[:3, :3].T + np.array(curve.matrix_world)[:3, 3]
+    return np.abs(np.linalg.norm(rings - spine[:, None], axis=2) - TUBE_RADIUS).max()
+
+
+def test_a_canal_tube_follows_a_curve_on_a_sculpt(torus):
+    curve, tube = curve_with_tube(torus)
+    assert tube_radius_error(tube, curve) < 1e-5
     torus.modifiers.new("Displace", 'DISPLACE').strength = 0.2                 # a sculpt-like change
     bpy.context.view_layer.update()                 # the curve rebuilds, and the tube along it
-    assert tube_radius_error() < 1e-5
+    assert tube_radius_error(tube, curve) < 1e-5
 
 
 def test_a_tube_along_a_closed_curve_is_a_ring_without_caps(torus):
