@@ -135,10 +135,10 @@ def main(argv=None):
             controls, _ = mesh.closest_points(around)
             t = np.linspace(0, 1, 128)
             # each curve starts with no remembered paths (in both the timed and the traced run)
-            _, seconds, memory = measure(lambda: (mesh._recent_paths.clear(),
+            _, seconds, memory = measure(lambda: (mesh.forget_paths(),
                                                   mf.bezier(mesh.geodesic, controls, t)))
             row(name, "cubic, 128 samples, direct", seconds, memory)
-            _, seconds, memory = measure(lambda: (mesh._recent_paths.clear(),
+            _, seconds, memory = measure(lambda: (mesh.forget_paths(),
                                                   mf.trace_by_subdivision(mesh.geodesic, controls, 7)))
             row(name, "cubic, 129 points, subdivision", seconds, memory)
 

@@ -44,16 +44,26 @@ class GeodesicPath:
 
     def point_at(self, fraction):
         """The surface point (4,) at arc-length `fraction` ∈ [0, 1] of the path."""
+        k, s = self._piece_at(fraction)
+        bary = (1.0 - s) * self.start[k] + s * self.end[k]
+        return np.concatenate([[self.triangles[k]], bary])
+
+    def stretch(self, low, high):
+        """The part between arc-length fractions low ≤ high, as a guide for a nearby path:
+        (its first surface point, its triangles, its last surface point)."""
+        first, last = self._piece_at(low)[0], self._piece_at(high)[0]
+        return self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high)
+
+    def _piece_at(self, fraction):
+        """(piece index, fraction of that piece) at arc-length `fraction` of the path."""
         cumulative = np.cumsum(self.lengths)
         total = cumulative[-1] if len(cumulative) else 0.0
         if total <= 0.0:
-            return np.concatenate([[self.triangles[0]], self.start[0]])
+            return 0, 0.0
         goal = min(max(fraction, 0.0), 1.0) * total
         k = int(min(np.searchsorted(cumulative, goal), len(cumulative) - 1))
         before = cumulative[k] - self.lengths[k]
-        s = 0.0 if self.lengths[k] <= 0 else (goal - before) / self.lengths[k]
-        bary = (1.0 - s) * self.start[k] + s * self.end[k]
-        return np.concatenate([[self.triangles[k]], bary])
+        return k, 0.0 if self.lengths[k] <= 0 else (goal - before) / self.lengths[k]
 
 
 def unreached(ends, lengths, region):
@@ -548,6 +558,7 @@ class ShortestPaths:
         while improved:
             improved = False
             length, sleeve, corners, _, path, source, target = best
+            view = self._view(sleeve, corners)
             touched = {v for _, v, _ in path}
             polyline = np.array([p for p, _, _ in path])
             runs = {}
@@ -569,33 +580,104 @@ class ShortestPaths:
                 way = self._way_round(sleeve, indices[0], indices[-1], vertex)
                 if way is None:
                     continue
-                trial = self._replaced(sleeve, [(indices[0], indices[-1], way)])
                 # past a cone vertex the other geodesic must stay clear of it; past a saddle it
                 # may run through it
                 cone = defect > ANGLE_SLACK
-                result = self._locally_shortest(trial, source, target, avoid=vertex if cone else -1)
+                result = self._trial(best, view, indices[0], indices[-1], way, avoid=vertex if cone else -1)
                 if result is not None and result[0] < length * (1 - 1e-12):
                     best, improved = result, True
                     break
         return best
 
-    def path(self, source, target, near=None):
+    def _trial(self, best, view, first, last, way, avoid):
+        """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
+        replaced by `way`, or None if that path comes to touch `avoid` or is not shorter.
+
+        A stretch of the path round the run is tightened first, alone, pinned at the second
+        bends on either side of the run. When it still passes the nearer bends as before
+        (through the same triangles), the bends outside see the same path, so the whole
+        rerouted path is the old one with that stretch replaced: it is tightened whole only
+        when that is shorter. Otherwise the stretch widens to twice as many bends."""
+        length, sleeve, _, _, path, source, target = best
+        reach = 2
+        while True:
+            window = self._window(sleeve, view, path, first, last, source, target, reach)
+            if window is None:
+                break
+            start, end, window_source, window_target, keep_head, keep_tail, old_length = window
+            piece = self._locally_shortest(self._replaced(sleeve[start:end + 1], [(first - start, last - start, way)]),
+                                           window_source, window_target, avoid)
+            if piece is None:
+                return None
+            if self._keeps_ends(piece, sleeve[start:end + 1], keep_head, keep_tail):
+                if length - old_length + piece[0] >= length * (1 - 1e-12):
+                    return None
+                break
+            reach *= 2
+        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid)
+
+    @staticmethod
+    def _keeps_ends(piece, window, keep_head, keep_tail):
+        """Whether the tightened window `piece` still bends first and last at the window's kept
+        bends, reached through the same triangles: each is (vertex, how many of the window's
+        triangles lead to it from the window's near end)."""
+        sleeve, path = piece[1], piece[4]
+        if len(path) < 3:
+            return False
+        if keep_head is not None:
+            vertex, count = keep_head
+            if path[1][1] != vertex or sleeve[:count] != window[:count]:
+                return False
+        if keep_tail is not None:
+            vertex, count = keep_tail
+            if path[-2][1] != vertex or sleeve[-count:] != window[-count:]:
+                return False
+        return True
+
+    def _window(self, sleeve, view, path, first, last, source, target, reach):
+        """The stretch of the path that a change of the sleeve run [first, last] is tried on:
+        from the `reach`-th bend before the run to the `reach`-th after, each a vertex pinned
+        in the window's end triangle (or the path's own end where there are fewer bends).
+        Returns (start, end, window source, window target, kept head bend, kept tail bend, old
+        length of the stretch), or None when the window would be the whole path. The kept
+        bends are the next ones inwards: (vertex, how many of the window's triangles lead to
+        it from the window's near end)."""
+        rows = view[0]
+        bends = [(k, _run_at(rows, vertex, index)) for k, (_, vertex, index) in enumerate(path) if 0 < k < len(path) - 1]
+        before = [(k, run) for k, run in bends if run[1] < first]
+        after = [(k, run) for k, run in bends if run[0] > last]
+        if len(before) <= reach and len(after) <= reach:
+            return None
+        start, window_source, keep_head, head = 0, source, None, 0
+        if len(before) > reach:
+            (head, run), (inner, inner_run) = before[-reach - 1], before[-reach]
+            start = run[1]
+            window_source = _vertex_point(sleeve[start], rows[start], path[head][1])
+            keep_head = (path[inner][1], inner_run[0] - start + 1)
+        end, window_target, keep_tail, tail = len(sleeve) - 1, target, None, len(path) - 1
+        if len(after) > reach:
+            (inner, inner_run), (tail, run) = after[reach - 1], after[reach]
+            end = run[0]
+            window_target = _vertex_point(sleeve[end], rows[end], path[tail][1])
+            keep_tail = (path[inner][1], end - inner_run[1] + 1)
+        old_length = sum(math.dist(path[k][0], path[k + 1][0]) for k in range(head, tail))
+        return start, end, window_source, window_target, keep_head, keep_tail, old_length
+
+    def path(self, source, target, guide=None):
         """The shortest geodesic from surface point `source` (4,) to `target` (4,).
 
-        `near`, a GeodesicPath between points close to these, warm-starts the search: its sleeve,
-        extended to the new end points, replaces the global graph search and the tries of other
-        routes (for curves sampled densely, where each path is close to the previous one)."""
+        `guide`, a stretch of a path found before that this one runs close to (see
+        GeodesicPath.stretch), warm-starts the search: its sleeve, joined to the new end points
+        by the fewest triangles, replaces the global graph search and the tries of other routes
+        (for curves sampled densely, where each path is close to one already found)."""
         mesh = self.mesh
         source, target = np.asarray(source, dtype=np.float64), np.asarray(target, dtype=np.float64)
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
-        if near is not None:
-            old_source = np.concatenate([[near.triangles[0]], near.start[0]])
-            old_target = np.concatenate([[near.triangles[-1]], near.end[-1]])
-            head = self._nearby_sleeve(source, old_source)
-            tail = self._nearby_sleeve(old_target, target)
-            sleeve = _without_backtracking(head + [int(t) for t in near.triangles[1:]] + tail[1:])
-            best = self._locally_shortest(sleeve, source, target)
+        if guide is not None:
+            start, triangles, end = guide
+            sleeve = self._nearby_sleeve(source, start) + triangles[1:] + self._nearby_sleeve(end, target)[1:]
+            best = self._locally_shortest(_without_backtracking(sleeve), source, target)
         else:
             best = self._other_classes(self._locally_shortest(self.initial_sleeve(source, target), source, target))
             best = self._other_route(best, source, target)
@@ -765,6 +847,14 @@ def _wedge_offset(view, j, vertex, toward, first_side):
     ex, ey, ax, ay = ex - hx, ey - hy, float(toward[0]) - hx, float(toward[1]) - hy
     angle = math.atan2(abs(ex * ay - ey * ax), ex * ax + ey * ay)
     return min(max(angle, 0.0), angles[j][k])
+
+
+def _vertex_point(triangle, corners, vertex):
+    """The surface point at `vertex`, a corner of `triangle` (its vertex list `corners`)."""
+    point = np.zeros(4)
+    point[0] = triangle
+    point[1 + corners.index(vertex)] = 1.0
+    return point
 
 
 def _express_in(mesh, point, triangle):

@@ -279,11 +279,11 @@ class MeshSurface(Space):
         if self.should_stop is not None and self.should_stop():
             raise Interrupted(f"{self.name}: geodesic queries stopped on request")
 
-    def path(self, x, y, near=None):
-        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,); `near`, a
-        path between nearby points, warm-starts it."""
+    def path(self, x, y, guide=None):
+        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,); `guide`,
+        a stretch of a nearby path (GeodesicPath.stretch), warm-starts it."""
         self.same_component(np.stack([x, y]), "geodesic end points")
-        return self.shortest_paths.path(x, y, near)
+        return self.shortest_paths.path(x, y, guide)
 
     def dist(self, x, y):
         return self._pairs(lambda a, b: self.path(a, b).length, x, y, ())
@@ -325,7 +325,7 @@ class MeshSurface(Space):
 
         The batch is walked along its leading axes with the last one held: the de Casteljau
         engine puts the parameters there, so each path warm-starts from the previous parameter's
-        path of the same pair, unless its end points moved more than half its length."""
+        path of the same pair (see `_guide`)."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
@@ -343,33 +343,63 @@ class MeshSurface(Space):
                 path = self._recent_paths.get(key)
                 if path is None:
                     self._checkpoint()
-                    path = self._remember(key, self._warm_path(a, b, previous[column]))
+                    path = self._keep(self._recent_paths, key, self.path(a, b, self._guide(a, b, previous[column])))
                 previous[column] = path
-                out[row, column] = path.point_at(float(ts[row, column]))
+                # Φ_0(x, y) = x and Φ_1(x, y) = y as given, not re-expressed in the path's end
+                # triangles: the next level's paths at t = 0 and 1 are then the remembered ones
+                fraction = float(ts[row, column])
+                if fraction in (0.0, 1.0):
+                    out[row, column] = a if fraction == 0.0 else b
+                else:
+                    out[row, column] = path.point_at(fraction)
+                    self._keep(self._taken_from, out[row, column].tobytes(), (path, fraction, key))
         return out.reshape(batch + (4,))
 
-    #: How many recent shortest paths a mesh keeps, by their exact end points. At t = 0 every
-    #: level of the de Casteljau triangle asks again for the paths between the control points.
+    #: How many recent shortest paths a mesh keeps, by their exact end points (at t = 0 every
+    #: level of the de Casteljau triangle asks again for the paths between the control points),
+    #: and for how many recent points Φ_t gave it keeps the path they lie on.
     RECENT_PATHS = 4096
+    RECENT_POINTS = 16384
 
     @cached_property
     def _recent_paths(self):
         return OrderedDict()
 
-    def _remember(self, key, path):
-        recent = self._recent_paths
-        recent[key] = path
-        if len(recent) > self.RECENT_PATHS:
-            recent.popitem(last=False)
-        return path
+    @cached_property
+    def _taken_from(self):
+        return OrderedDict()
 
-    def _warm_path(self, a, b, near):
+    def forget_paths(self):
+        """Drop the remembered paths (each query then starts afresh, as in a benchmark)."""
+        self._recent_paths.clear()
+        self._taken_from.clear()
+
+    def _keep(self, recent, key, value):
+        recent[key] = value
+        if len(recent) > (self.RECENT_PATHS if recent is self._recent_paths else self.RECENT_POINTS):
+            recent.popitem(last=False)
+        return value
+
+    def _guide(self, a, b, near):
+        """A stretch of a path already found that the path from a to b runs close to: `near`,
+        the previous parameter's path of the same pair, unless its ends moved more than half
+        its length; else, when b is the end of the path that a was taken from (by Φ_t of the
+        level below, or of the polygon before a subdivision), or a the start of b's, the part
+        of that path between them: a part of a shortest path is the shortest path between its
+        points. Neither: None (a global search)."""
         if near is not None:
-            moved = max(np.linalg.norm(self.positions(a) - self.positions(np.concatenate([[near.triangles[0]], near.start[0]]))),
-                        np.linalg.norm(self.positions(b) - self.positions(np.concatenate([[near.triangles[-1]], near.end[-1]]))))
-            if moved > max(0.5 * near.length, 4.0 * self.typical_edge):
-                near = None
-        return self.path(a, b, near)
+            guide = near.stretch(0.0, 1.0)
+            if max(self._gap(a, guide[0]), self._gap(b, guide[2])) <= max(0.5 * near.length, 4.0 * self.typical_edge):
+                return guide
+        first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
+        if first is not None and first[2][1] == b.tobytes():
+            return first[0].stretch(first[1], 1.0)
+        if second is not None and second[2][0] == a.tobytes():
+            return second[0].stretch(0.0, second[1])
+        return None
+
+    def _gap(self, p, q):
+        return float(np.linalg.norm(self.positions(p) - self.positions(q)))
 
     @cached_property
     def straightest_geodesic(self):

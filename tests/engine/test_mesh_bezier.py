@@ -53,6 +53,38 @@ def test_subdivision_traces_the_same_curve_closely(sphere, controls):
     assert np.abs(positions(sphere, traced) - positions(sphere, direct)).max() < 0.02
 
 
+def test_phi_gives_its_end_points_as_given(sphere, controls):
+    """Φ_0(x, y) = x and Φ_1(x, y) = y bit for bit (not re-expressed in the path's end triangles),
+    so a cubic searches globally only for its three control-polygon legs, and the levels above
+    reuse those at t = 0 and 1: 2 + 1 new paths per inner parameter, each warm-started."""
+    sphere.forget_paths()
+    ends = sphere.geodesic(controls[:-1], controls[1:], np.array([[0.0], [1.0]]))
+    assert ends[0].tobytes() == controls[:-1].tobytes() and ends[1].tobytes() == controls[1:].tobytes()
+    searched, search = [], type(sphere.shortest_paths).path
+    shortest = sphere.shortest_paths
+    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+    try:
+        sphere.forget_paths()
+        mf.bezier(sphere.geodesic, controls, T)
+    finally:
+        del shortest.path
+    assert sum(searched) == 3 and len(searched) == 3 + 3 * (len(T) - 2)
+
+
+def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
+    """The path from Φ_t(x, y) to y follows the path from x to y (guided by it, no global search):
+    its length is (1 − t) times the whole, and a fresh global search agrees."""
+    sphere.forget_paths()
+    x, y = controls[0], controls[2]
+    whole = sphere.path(x, y)
+    middle = sphere.geodesic(x, y, 0.3)
+    guide = sphere._guide(middle, y, None)
+    assert guide is not None
+    part = sphere.path(middle, y, guide)
+    assert part.length == pytest.approx(0.7 * whole.length, rel=1e-9)
+    assert part.length == pytest.approx(sphere.path(middle, y).length, rel=1e-12)
+
+
 def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):
     """On a fine icosphere the geodesic Bézier is close to the sphere's own (Example 15)."""
     s2 = mf.Sphere(2)

@@ -144,6 +144,35 @@ def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
     assert bends > 0
 
 
+def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
+    """Trying a vertex's other side first on a stretch of the path pinned at bends two away
+    accepts and rejects exactly as tightening the whole rerouted path does (and keeps the same
+    length), on a rough sphere whose paths bend at many saddles."""
+    from meshes import icosphere
+    vertices, faces = icosphere(4)
+    mesh = MeshSurface(noisy(vertices, 0.02), faces)
+    paths = ShortestPaths(mesh)
+    on_stretch, decisions = ShortestPaths._trial, []
+
+    def both(self, best, view, first, last, way, avoid):
+        quick = on_stretch(self, best, view, first, last, way, avoid)
+        whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6], avoid)
+        shorter = whole is not None and whole[0] < best[0] * (1 - 1e-12)
+        decisions.append((self._window(best[1], view, best[4], first, last, best[5], best[6], 2) is not None,
+                          quick is not None and quick[0] < best[0] * (1 - 1e-12), shorter))
+        if shorter:
+            assert quick is not None and quick[0] == pytest.approx(whole[0], rel=1e-12)
+        return quick
+
+    monkeypatch.setattr(ShortestPaths, "_trial", both)
+    rng = np.random.default_rng(8)
+    for _ in range(6):
+        paths.path(*mesh.at_vertices(rng.choice(len(vertices), 2, replace=False)))
+    windowed = [d for d in decisions if d[0]]
+    assert len(windowed) > 200 and any(d[2] for d in decisions)
+    assert all(quick == whole for _, quick, whole in decisions)
+
+
 pygeodesic = pytest.importorskip("pygeodesic.geodesic")
 
 
