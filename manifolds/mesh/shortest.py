@@ -56,6 +56,8 @@ class GeodesicPath:
 
     def _piece_at(self, fraction):
         """(piece index, fraction of that piece) at arc-length `fraction` of the path."""
+        if fraction >= 1.0:
+            return len(self.lengths) - 1, 1.0      # the last piece, past any of zero length
         cumulative = np.cumsum(self.lengths)
         total = cumulative[-1] if len(cumulative) else 0.0
         if total <= 0.0:
@@ -597,7 +599,9 @@ class ShortestPaths:
         bends on either side of the run. When it still passes the nearer bends as before
         (through the same triangles), the bends outside see the same path, so the whole
         rerouted path is the old one with that stretch replaced: it is tightened whole only
-        when that is shorter. Otherwise the stretch widens to twice as many bends."""
+        when that is shorter. Otherwise the stretch widens to twice as many bends. A stretch
+        that comes to touch `avoid` is taken as the whole path's answer (in tests on rough
+        spheres every such decision matched the whole path's)."""
         length, sleeve, _, _, path, source, target = best
         reach = 2
         while True:

@@ -343,7 +343,7 @@ class MeshSurface(Space):
                 path = self._recent_paths.get(key)
                 if path is None:
                     self._checkpoint()
-                    path = self._keep(self._recent_paths, key, self.path(a, b, self._guide(a, b, previous[column])))
+                    path = _keep(self._recent_paths, key, self.path(a, b, self._guide(a, b, previous[column])), self.RECENT_PATHS)
                 previous[column] = path
                 # Φ_0(x, y) = x and Φ_1(x, y) = y as given, not re-expressed in the path's end
                 # triangles: the next level's paths at t = 0 and 1 are then the remembered ones
@@ -352,7 +352,7 @@ class MeshSurface(Space):
                     out[row, column] = a if fraction == 0.0 else b
                 else:
                     out[row, column] = path.point_at(fraction)
-                    self._keep(self._taken_from, out[row, column].tobytes(), (path, fraction, key))
+                    _keep(self._taken_from, out[row, column].tobytes(), (path, fraction, key), self.RECENT_POINTS)
         return out.reshape(batch + (4,))
 
     #: How many recent shortest paths a mesh keeps, by their exact end points (at t = 0 every
@@ -373,12 +373,6 @@ class MeshSurface(Space):
         """Drop the remembered paths (each query then starts afresh, as in a benchmark)."""
         self._recent_paths.clear()
         self._taken_from.clear()
-
-    def _keep(self, recent, key, value):
-        recent[key] = value
-        if len(recent) > (self.RECENT_PATHS if recent is self._recent_paths else self.RECENT_POINTS):
-            recent.popitem(last=False)
-        return value
 
     def _guide(self, a, b, near):
         """A stretch of a path already found that the path from a to b runs close to: `near`,
@@ -443,3 +437,11 @@ class MeshSurface(Space):
         weights = self.area / self.area.sum()
         triangles = rng.choice(len(self.triangles), size=count, p=weights)
         return self.surface_points(triangles, rng.dirichlet([1, 1, 1], size=count)).reshape(size + (4,))
+
+
+def _keep(recent, key, value, limit):
+    """Remember `value` under `key` in the ordered dict `recent`, forgetting the oldest beyond `limit`."""
+    recent[key] = value
+    if len(recent) > limit:
+        recent.popitem(last=False)
+    return value
