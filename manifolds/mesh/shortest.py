@@ -657,13 +657,13 @@ class ShortestPaths:
             (head, run), (inner, inner_run) = before[-reach - 1], before[-reach]
             start = run[1]
             window_source = _vertex_point(sleeve[start], rows[start], path[head][1])
-            keep_head = (path[inner][1], inner_run[0] - start + 1)
+            keep_head = (path[inner][1], max(inner_run[0] - start + 1, 1))   # runs may share triangles
         end, window_target, keep_tail, tail = len(sleeve) - 1, target, None, len(path) - 1
         if len(after) > reach:
             (inner, inner_run), (tail, run) = after[reach - 1], after[reach]
             end = run[0]
             window_target = _vertex_point(sleeve[end], rows[end], path[tail][1])
-            keep_tail = (path[inner][1], end - inner_run[1] + 1)
+            keep_tail = (path[inner][1], max(end - inner_run[1] + 1, 1))
         old_length = sum(math.dist(path[k][0], path[k + 1][0]) for k in range(head, tail))
         return start, end, window_source, window_target, keep_head, keep_tail, old_length
 
