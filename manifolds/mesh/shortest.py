@@ -561,6 +561,7 @@ class ShortestPaths:
             improved = False
             length, sleeve, corners, _, path, source, target = best
             view = self._view(sleeve, corners)
+            bends = self._bend_runs(view, path)
             touched = {v for _, v, _ in path}
             polyline = np.array([p for p, _, _ in path])
             runs = {}
@@ -585,13 +586,13 @@ class ShortestPaths:
                 # past a cone vertex the other geodesic must stay clear of it; past a saddle it
                 # may run through it
                 cone = defect > ANGLE_SLACK
-                result = self._trial(best, view, indices[0], indices[-1], way, avoid=vertex if cone else -1)
+                result = self._trial(best, view, bends, indices[0], indices[-1], way, avoid=vertex if cone else -1)
                 if result is not None and result[0] < length * (1 - 1e-12):
                     best, improved = result, True
                     break
         return best
 
-    def _trial(self, best, view, first, last, way, avoid):
+    def _trial(self, best, view, bends, first, last, way, avoid):
         """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
         replaced by `way`, or None if that path comes to touch `avoid` or is not shorter.
 
@@ -605,15 +606,16 @@ class ShortestPaths:
         length, sleeve, _, _, path, source, target = best
         reach = 2
         while True:
-            window = self._window(sleeve, view, path, first, last, source, target, reach)
+            window = self._window(sleeve, view, bends, path, first, last, source, target, reach)
             if window is None:
                 break
             start, end, window_source, window_target, keep_head, keep_tail, old_length = window
-            piece = self._locally_shortest(self._replaced(sleeve[start:end + 1], [(first - start, last - start, way)]),
+            stretch = sleeve[start:end + 1]
+            piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
                                            window_source, window_target, avoid)
             if piece is None:
                 return None
-            if self._keeps_ends(piece, sleeve[start:end + 1], keep_head, keep_tail):
+            if self._keeps_ends(piece, stretch, keep_head, keep_tail):
                 if length - old_length + piece[0] >= length * (1 - 1e-12):
                     return None
                 break
@@ -638,16 +640,21 @@ class ShortestPaths:
                 return False
         return True
 
-    def _window(self, sleeve, view, path, first, last, source, target, reach):
+    @staticmethod
+    def _bend_runs(view, path):
+        """(path index, sleeve run round its vertex) of every bend of the path."""
+        rows = view[0]
+        return [(k, _run_at(rows, vertex, index)) for k, (_, vertex, index) in enumerate(path) if 0 < k < len(path) - 1]
+
+    def _window(self, sleeve, view, bends, path, first, last, source, target, reach):
         """The stretch of the path that a change of the sleeve run [first, last] is tried on:
         from the `reach`-th bend before the run to the `reach`-th after, each a vertex pinned
         in the window's end triangle (or the path's own end where there are fewer bends).
         Returns (start, end, window source, window target, kept head bend, kept tail bend, old
         length of the stretch), or None when the window would be the whole path. The kept
         bends are the next ones inwards: (vertex, how many of the window's triangles lead to
-        it from the window's near end)."""
+        it from the window's near end). `bends` are the path's bends (see `_bend_runs`)."""
         rows = view[0]
-        bends = [(k, _run_at(rows, vertex, index)) for k, (_, vertex, index) in enumerate(path) if 0 < k < len(path) - 1]
         before = [(k, run) for k, run in bends if run[1] < first]
         after = [(k, run) for k, run in bends if run[0] > last]
         if len(before) <= reach and len(after) <= reach:

@@ -154,11 +154,11 @@ def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     paths = ShortestPaths(mesh)
     on_stretch, decisions = ShortestPaths._trial, []
 
-    def both(self, best, view, first, last, way, avoid):
-        quick = on_stretch(self, best, view, first, last, way, avoid)
+    def both(self, best, view, bends, first, last, way, avoid):
+        quick = on_stretch(self, best, view, bends, first, last, way, avoid)
         whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6], avoid)
         shorter = whole is not None and whole[0] < best[0] * (1 - 1e-12)
-        decisions.append((self._window(best[1], view, best[4], first, last, best[5], best[6], 2) is not None,
+        decisions.append((self._window(best[1], view, bends, best[4], first, last, best[5], best[6], 2) is not None,
                           quick is not None and quick[0] < best[0] * (1 - 1e-12), shorter))
         if shorter:
             assert quick is not None and quick[0] == pytest.approx(whole[0], rel=1e-12)
