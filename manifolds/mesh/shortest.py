@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ManifoldError
+from .topology import stable_sort
 
 #: Angles (radians) within this of π count as π when deciding whether a bend is locally shortest.
 ANGLE_SLACK = 1e-9
@@ -108,19 +109,22 @@ class ShortestPaths:
         h = np.arange(len(topo.origin))
         canonical = (topo.twin < 0) | (h < topo.twin)
         self.edge_half = h[canonical]
-        edge_id = np.empty(len(h), dtype=np.int64)
-        edge_id[canonical] = np.arange(canonical.sum())
-        paired = ~canonical
-        edge_id[paired] = edge_id[topo.twin[paired]]
+        numbered = np.cumsum(canonical) - 1                   # each canonical half-edge's id
+        edge_id = np.where(canonical, numbered, numbered[topo.twin])
         self.edge_of_half = edge_id
         # a graph node is a vertex (id < V) or the s-th of `steiner` points on edge e
         # (id V + e * steiner + s); every triangle lists the nodes on its boundary
         # in its triangle, the j-th point of edge k sits at fraction (j + 1) / (steiner + 1) from
         # corner k to corner k + 1; ids count along the edge's canonical direction
         k = self.steiner
-        along = np.where(canonical.reshape(-1, 3, 1), np.arange(k), k - 1 - np.arange(k))
-        steiner_ids = vertex_count + edge_id.reshape(-1, 3)[:, :, None] * k + along
-        self.triangle_nodes = np.concatenate([mesh.triangles, steiner_ids.reshape(len(mesh.triangles), -1)], axis=1)
+        nodes = np.empty((len(mesh.triangles), 3 + 3 * k), dtype=np.int64)
+        nodes[:, :3] = mesh.triangles
+        first = vertex_count + edge_id * k + np.where(canonical, 0, k - 1)
+        step = np.where(canonical, 1, -1)
+        steiner_ids = nodes[:, 3:].reshape(-1, 3, k)
+        for j in range(k):
+            steiner_ids[:, :, j] = (first + j * step).reshape(-1, 3)
+        self.triangle_nodes = nodes
         weights = [np.eye(3)]
         for corner in range(3):
             fraction = (np.arange(k) + 1) / (k + 1)
@@ -129,7 +133,7 @@ class ShortestPaths:
             weights.append(rows)
         self.node_weights = np.concatenate(weights)           # (3 + 3k, 3)
         self._best = None                                     # A* costs, reused across queries
-        order = np.argsort(topo.origin, kind="stable")
+        order, _ = stable_sort(topo.origin, vertex_count)
         self.vertex_triangles = order // 3
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count

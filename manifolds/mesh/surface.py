@@ -25,16 +25,18 @@ def _triangle_geometry(vertices, triangles):
     """Per triangle: its edges' lengths (T, 3), edge k running from corner k to k + 1 (the
     half-edges in order); its interior angles (T, 3), by atan2 of |cross| and dot (accurate near 0
     and π; |cross| is twice the area at every corner); and the cross product of its first two
-    edges (T, 3), along the normal, twice the area long."""
-    corners = vertices[triangles]
-    edges = np.roll(corners, -1, axis=1) - corners
-    x, y, z = edges[:, 0, 0], edges[:, 0, 1], edges[:, 0, 2]
-    u, v, w = -edges[:, 2, 0], -edges[:, 2, 1], -edges[:, 2, 2]
-    cross = np.stack([y * w - z * v, z * u - x * w, x * v - y * u], axis=1)
-    twice_area = np.sqrt(np.einsum("ij,ij->i", cross, cross))
-    inner = -np.einsum("tki,tki->tk", edges, np.roll(edges, 1, axis=1))   # out of the corner · back
+    edges (T, 3), along the normal, twice the area long. Worked coordinate by coordinate, on
+    (T, 3) arrays of the corners' x, y and z (one gather each, no (T, 3, 3) temporaries)."""
+    x, y, z = (np.take(column, triangles) for column in np.ascontiguousarray(vertices.T))
+    ex, ey, ez = (c[:, [1, 2, 0]] - c for c in (x, y, z))             # edge k: corner k → k + 1
+    bx, by, bz = ex[:, [2, 0, 1]], ey[:, [2, 0, 1]], ez[:, [2, 0, 1]]    # the edge into corner k
+    cross = np.stack([ey[:, 0] * -bz[:, 0] - ez[:, 0] * -by[:, 0],
+                      ez[:, 0] * -bx[:, 0] - ex[:, 0] * -bz[:, 0],
+                      ex[:, 0] * -by[:, 0] - ey[:, 0] * -bx[:, 0]], axis=1)
+    twice_area = np.sqrt(cross[:, 0] * cross[:, 0] + cross[:, 1] * cross[:, 1] + cross[:, 2] * cross[:, 2])
+    inner = -(ex * bx + ey * by + ez * bz)                               # out of the corner · back
     angles = np.arctan2(twice_area[:, None], inner)
-    return np.sqrt(np.einsum("tki,tki->tk", edges, edges)), angles, cross
+    return np.sqrt(ex * ex + ey * ey + ez * ez), angles, cross
 
 
 class MeshSurface(Space):
@@ -66,22 +68,24 @@ class MeshSurface(Space):
                 raise ManifoldError("give faces or triangles")
             triangles, triangle_face = polygons_to_triangles(faces)
         else:
-            triangles = np.asarray(triangles, dtype=np.int64)
+            triangles = np.array(triangles, dtype=np.int64)            # our own copy, kept
             if triangles.ndim != 2 or triangles.shape[1] != 3:
                 raise ManifoldError(f"triangles: expected shape (T, 3), got {triangles.shape}")
             triangle_face = (np.arange(len(triangles)) if triangle_face is None
-                             else np.asarray(triangle_face, dtype=np.int64))
+                             else np.array(triangle_face, dtype=np.int64))
         out_of_range = (triangles < 0) | (triangles >= len(vertices))
         if np.any(out_of_range):
             t = int(np.argmax(out_of_range.any(axis=1)))
             raise ManifoldError(f"faces[{int(triangle_face[t])}]: vertex index out of range 0..{len(vertices) - 1}: "
                                 f"{triangles[t].tolist()}")
         welded, self.input_vertex, first_input = weld_vertices(vertices)
-        triangles = self.input_vertex[triangles]
+        if len(welded) < len(vertices):
+            triangles = self.input_vertex[triangles]
         collapsed = ((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
                      | (triangles[:, 2] == triangles[:, 0]))
         self.dropped_faces = np.unique(triangle_face[collapsed])
-        triangles, triangle_face = triangles[~collapsed], triangle_face[~collapsed]
+        if len(self.dropped_faces):
+            triangles, triangle_face = triangles[~collapsed], triangle_face[~collapsed]
         if len(triangles) == 0:
             raise ManifoldError("mesh: no faces left with three distinct vertices")
         self.vertices = welded

@@ -71,7 +71,8 @@ def weld_vertices(vertices):
     each welded one). Welded vertices keep the order of their first input vertex, so a mesh
     whose vertices move but stay apart (a sculpt stroke) keeps its numbering."""
     exact = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0      # −0.0 becomes 0.0
-    key = np.bitwise_xor.reduce(exact.view(np.uint64) * _MIX, axis=1)
+    bits = exact.view(np.uint64)
+    key = (bits[:, 0] * _MIX[0]) ^ (bits[:, 1] * _MIX[1]) ^ (bits[:, 2] * _MIX[2])
     sorted_key = np.sort(key)
     if not np.any(sorted_key[1:] == sorted_key[:-1]):
         # distinct keys, distinct positions: nothing to weld (equal positions give equal keys)
@@ -89,6 +90,18 @@ def weld_vertices(vertices):
     welded_of[order] = rank[group]
     first = np.sort(first)
     return exact[first], welded_of, first
+
+
+def stable_sort(keys, bound):
+    """(order, keys[order]) for non-negative integer keys below `bound`, ties in index order:
+    where key and index fit one int64 together, a sort of the packed values (faster than
+    argsort)."""
+    count = len(keys)
+    if bound <= (2 ** 63 - 1) // max(count, 1):
+        packed = np.sort(keys * np.int64(count) + np.arange(count))
+        return packed % count, packed // count
+    order = np.argsort(keys, kind="stable")
+    return order, keys[order]
 
 
 class Topology:
@@ -121,19 +134,17 @@ class Topology:
         low = np.minimum(self.origin, self.target)
         high = np.maximum(self.origin, self.target)
         key = low * np.int64(self.vertex_count) + high
-        order = np.argsort(key, kind="stable")
-        sorted_key = key[order]
-        starts = np.flatnonzero(np.concatenate([[True], sorted_key[1:] != sorted_key[:-1]]))
-        sizes = np.diff(np.concatenate([starts, [len(key)]]))
-        if np.any(sizes > 2):
-            group = int(np.argmax(sizes > 2))
-            halves = order[starts[group]:starts[group] + sizes[group]]
+        order, sorted_key = stable_sort(key, self.vertex_count ** 2)
+        same = sorted_key[1:] == sorted_key[:-1]
+        crowded = same[1:] & same[:-1]
+        if np.any(crowded):
+            halves = order[sorted_key == sorted_key[int(np.argmax(crowded))]]
             a, b = sorted((int(self.vertex_label[low[halves[0]]]), int(self.vertex_label[high[halves[0]]])))
             faces = sorted({self._face(h) for h in halves})
             raise ManifoldError(f"mesh: non-manifold edge between vertices {a} and {b}, shared by "
                                 f"{len(faces)} faces {faces}; each edge may border at most two faces")
         twin = np.full(len(key), -1, dtype=np.int64)
-        pairs = starts[sizes == 2]
+        pairs = np.flatnonzero(same)
         first, second = order[pairs], order[pairs + 1]
         same_direction = self.origin[first] == self.origin[second]
         if np.any(same_direction):
@@ -170,7 +181,7 @@ class Topology:
         # boundary, the corner whose clockwise neighbour is missing.
         start = np.full(self.vertex_count, -1, dtype=np.int64)
         start[self.origin[::-1]] = corners[::-1]
-        boundary_start = corners[self.rotate_back(corners) < 0]
+        boundary_start = corners[self.twin < 0]          # no triangle clockwise of these
         start[self.origin[boundary_start]] = boundary_start
         self.vertex_corner = start
         # one fan per vertex: that walk, made for all vertices at once, meets every corner

@@ -65,6 +65,18 @@ def test_welding_keeps_the_input_order_of_vertices():
     assert np.array_equal(identity, np.arange(50))
 
 
+def test_the_packed_sort_orders_as_a_stable_argsort():
+    """Sorting keys packed with their index (what the half-edge pairing and the vertex fans use)
+    gives the order and sorted keys of a stable argsort, ties in index order; keys too large to
+    pack take the argsort itself."""
+    from manifolds.mesh.topology import stable_sort
+    keys = np.random.default_rng(8).integers(0, 40, size=500)
+    expected = np.argsort(keys, kind="stable")
+    for bound in (40, 2 ** 62):                    # packed, and too large to pack with 500 indices
+        order, ordered = stable_sort(keys, bound)
+        assert np.array_equal(order, expected) and np.array_equal(ordered, keys[expected])
+
+
 def test_collapsed_faces_are_dropped_and_reported():
     vertices, quads = cube()
     faces = quads.tolist() + [[0, 0, 1]]
