@@ -31,6 +31,7 @@ class GeodesicPath:
     end: np.ndarray
     lengths: np.ndarray
     first_direction: np.ndarray   # unit 3D direction of the first piece (in its triangle's plane)
+    bends: int = 0                # how many vertices the path passes through
 
     @property
     def length(self):
@@ -51,9 +52,11 @@ class GeodesicPath:
 
     def stretch(self, low, high):
         """The part between arc-length fractions low ≤ high, as a guide for a nearby path:
-        (its first surface point, its triangles, its last surface point)."""
+        (its first surface point, its triangles, its last surface point, whether the whole path
+        is straight in its unfolding: it passes no vertex)."""
         first, last = self._piece_at(low)[0], self._piece_at(high)[0]
-        return self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high)
+        return (self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high),
+                self.bends == 0)
 
     def _piece_at(self, fraction):
         """(piece index, fraction of that piece) at arc-length `fraction` of the path."""
@@ -690,9 +693,14 @@ class ShortestPaths:
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
         if guide is not None:
-            start, triangles, end = guide
+            start, triangles, end, straight = guide
             sleeve = self._nearby_sleeve(source, start) + triangles[1:] + self._nearby_sleeve(end, target)[1:]
-            best = self._locally_shortest(_without_backtracking(sleeve), source, target)
+            sleeve = _without_backtracking(sleeve)
+            # a straight guide whose ends moved: walk the new line (a guide between the same
+            # points, a part of a path, holds its line already)
+            if straight and not (self._same_point(source, start) and self._same_point(target, end)):
+                sleeve = self._straight_sleeve(sleeve, source, target) or sleeve
+            best = self._locally_shortest(sleeve, source, target)
         else:
             best = self._other_classes(self._locally_shortest(self.initial_sleeve(source, target), source, target))
             best = self._other_route(best, source, target)
@@ -769,7 +777,67 @@ class ShortestPaths:
         direction = (ends[k] - starts[k]) @ frame
         norm = np.linalg.norm(direction)
         return GeodesicPath(np.array(sleeve), starts, ends, lengths,
-                            direction / norm if norm > 0 else direction)
+                            direction / norm if norm > 0 else direction, bends=len(path) - 2)
+
+    def _same_point(self, p, q):
+        positions = self.mesh.positions(np.stack([p, q]))
+        return float(np.linalg.norm(positions[0] - positions[1])) <= 1e-12 * self.mesh.scale
+
+    def _straight_sleeve(self, sleeve, source, target):
+        """The triangles that the straight line from `source` towards `target` crosses, when it
+        reaches the target's triangle: the sleeve of a path with no bends, found in one walk
+        rather than by rerouting round one vertex at a time. The line's direction is read off
+        the unfolded `sleeve`, a sleeve close to it (a warm start's). None where the walk meets
+        a vertex or the boundary, runs past the target, or an end point lies on an edge."""
+        if np.any(source[1:] <= 0) or np.any(target[1:] <= 0):
+            return None
+        corners, _ = self.unfold(sleeve)
+        sx, sy = source[1:] @ corners[0]
+        tx, ty = target[1:] @ corners[-1]
+        dx, dy = tx - sx, ty - sy
+        reach2 = dx * dx + dy * dy
+        if reach2 == 0.0:
+            return None
+        slack, beyond = 1e-12 * reach2, 1.5 * reach2
+        side = [dx * (y - sy) - dy * (x - sx) for x, y in corners[0].tolist()]   # > 0: left of the line
+        if min(abs(c) for c in side) <= slack:
+            return None
+        # the edge ahead runs from a corner right of the line to one left of it
+        exits = [k for k in range(3) if side[k] < 0 < side[(k + 1) % 3]]
+        if not exits:
+            return None
+        triangle, k = int(sleeve[0]), exits[0]
+        (ax, ay), (bx, by) = corners[0][k].tolist(), corners[0][(k + 1) % 3].tolist()
+        goal, twin, lengths = int(target[0]), self.topo.twin, self.mesh.edge_length
+        walked = [triangle]
+        for _ in range(4 * len(sleeve) + 16):
+            half = 3 * triangle + k
+            other = twin.item(half)
+            if other < 0:
+                return None
+            triangle, entry = divmod(other, 3)
+            walked.append(triangle)
+            if triangle == goal:
+                return walked
+            # the neighbour: its corner `entry` is b, entry + 1 is a, and its third corner c
+            # lies left of b → a, placed from the neighbour's edge lengths
+            base = lengths.item(half)
+            to_c = lengths.item(3 * triangle + (entry + 2) % 3)           # c → b
+            from_a = lengths.item(3 * triangle + (entry + 1) % 3)         # a → c
+            if base == 0.0:
+                return None
+            along = (to_c * to_c - from_a * from_a + base * base) / (2.0 * base)
+            up = math.sqrt(max(to_c * to_c - along * along, 0.0))
+            ux, uy = (ax - bx) / base, (ay - by) / base
+            cx, cy = bx + along * ux - up * uy, by + along * uy + up * ux
+            turn = dx * (cy - sy) - dy * (cx - sx)
+            if abs(turn) <= slack or (cx - sx) * dx + (cy - sy) * dy > beyond:
+                return None                                   # through a vertex, or past the target
+            if turn > 0:
+                k, bx, by = (entry + 1) % 3, cx, cy           # out across a → c
+            else:
+                k, ax, ay = (entry + 2) % 3, cx, cy           # out across c → b
+        return None
 
 
 def _run_starts(values):

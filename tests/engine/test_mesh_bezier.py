@@ -85,6 +85,41 @@ def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
     assert part.length == pytest.approx(sphere.path(middle, y).length, rel=1e-12)
 
 
+def test_warm_started_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
+    """Every path that a curve warm-starts from a nearby one (direct evaluation and subdivision)
+    is as short as a fresh global search between the same points, to 1e-4 (a warm start tries no
+    other side of the mesh's cone vertices). Before the straight walk, warm starts from short
+    guides could wrap round a vertex: up to 3.8 times too long here."""
+    sphere = MeshSurface(*icosphere(4))
+    centre = np.array([0.3, 0.5, 0.8])
+    points = centre / np.linalg.norm(centre) + 0.25 * np.random.default_rng(5).normal(size=(4, 3))
+    controls, _ = sphere.closest_points(points)
+    shortest = sphere.shortest_paths
+    search, walk = type(shortest).path, type(shortest)._straight_sleeve
+    ratios, walked = [], []
+
+    def path(a, b, guide=None):
+        found = search(shortest, a, b, guide)
+        if guide is not None:
+            ratios.append(found.length / search(shortest, a, b).length)
+        return found
+
+    def straight_sleeve(*args):
+        sleeve = walk(shortest, *args)
+        walked.append(sleeve is not None)
+        return sleeve
+
+    shortest.path, shortest._straight_sleeve = path, straight_sleeve
+    try:
+        mf.trace_by_subdivision(sphere.geodesic, controls, 5)
+        sphere.forget_paths()
+        mf.bezier(sphere.geodesic, controls, np.linspace(0, 1, 33))
+    finally:
+        del shortest.path, shortest._straight_sleeve
+    assert len(ratios) > 200 and sum(walked) > 100, (len(ratios), sum(walked))
+    assert max(ratios) < 1 + 1e-4
+
+
 def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):
     """On a fine icosphere the geodesic Bézier is close to the sphere's own (Example 15)."""
     s2 = mf.Sphere(2)
