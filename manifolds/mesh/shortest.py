@@ -695,7 +695,7 @@ class ShortestPaths:
         if guide is not None:
             start, triangles, end, straight = guide
             sleeve = self._nearby_sleeve(source, start) + triangles[1:] + self._nearby_sleeve(end, target)[1:]
-            sleeve = _without_backtracking(sleeve)
+            sleeve = _without_loops(sleeve)
             # a straight guide whose ends moved: walk the new line (a guide between the same
             # points, a part of a path, holds its line already)
             if straight and not (self._same_point(source, start) and self._same_point(target, end)):
@@ -720,11 +720,11 @@ class ShortestPaths:
             return best
         triangles = self.mesh.triangles
         margin = len(sleeve) // 4
+        inside = np.asarray(sleeve[margin:len(sleeve) - margin], dtype=np.int64)
         middle = np.zeros(len(triangles), dtype=bool)
-        middle[sleeve[margin:len(sleeve) - margin]] = True
-        touching = np.zeros(len(self.mesh.vertices), dtype=bool)
-        touching[triangles[middle]] = True
-        ring = touching[triangles].any(axis=1)
+        middle[inside] = True
+        ring = np.zeros(len(triangles), dtype=bool)       # every triangle touching the middle
+        ring[self._nodes_triangles(np.unique(triangles[inside]))] = True
         ring[[sleeve[0], sleeve[-1]]] = False
         for blocked in (ring, middle):
             try:
@@ -901,6 +901,23 @@ def _without_backtracking(sleeve):
             out.pop()
             continue
         out.append(triangle)
+    return out
+
+
+def _without_loops(sleeve):
+    """The sleeve with every stretch between two visits of one triangle cut out. A shortest path
+    crosses a triangle once (inside it, it is straight), but the joins of a warm start to its
+    guide can come back to a triangle, and a sleeve that winds round a vertex that way holds the
+    path round it."""
+    out, where = [], {}
+    for triangle in sleeve:
+        if triangle in where:
+            for dropped in out[where[triangle] + 1:]:
+                del where[dropped]
+            del out[where[triangle] + 1:]
+        else:
+            where[triangle] = len(out)
+            out.append(triangle)
     return out
 
 

@@ -88,8 +88,8 @@ def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
 def test_warm_started_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
     """Every path that a curve warm-starts from a nearby one (direct evaluation and subdivision)
     is as short as a fresh global search between the same points, to 1e-4 (a warm start tries no
-    other side of the mesh's cone vertices). Before the straight walk, warm starts from short
-    guides could wrap round a vertex: up to 3.8 times too long here."""
+    other side of the mesh's cone vertices). Before, a warm start joined to a short guide could
+    come back to a triangle and hold the path round a vertex: up to 3.8 times too long here."""
     sphere = MeshSurface(*icosphere(4))
     centre = np.array([0.3, 0.5, 0.8])
     points = centre / np.linalg.norm(centre) + 0.25 * np.random.default_rng(5).normal(size=(4, 3))

@@ -144,6 +144,15 @@ def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
     assert bends > 0
 
 
+def test_a_warm_start_sleeve_loses_its_loops():
+    """A sleeve that comes back to a triangle has the stretch between the two visits cut out:
+    every triangle once, in the order of first visits that survive."""
+    from manifolds.mesh.shortest import _without_loops
+    assert _without_loops([1, 2, 3, 2, 4, 5, 6, 4, 7]) == [1, 2, 4, 7]
+    assert _without_loops([1, 1, 2, 1, 3]) == [1, 3]
+    assert _without_loops([5, 6, 7, 8]) == [5, 6, 7, 8]
+
+
 def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     """Trying a vertex's other side first on a stretch of the path pinned at bends two away
     accepts and rejects exactly as tightening the whole rerouted path does (and keeps the same
