@@ -514,9 +514,11 @@ class ShortestPaths:
         around = sum(angles[j][rows[j].index(vertex)] for j in range(first, last + 1))
         return self.mesh.angle_sum[vertex] - (around - inward - outward), first, last
 
-    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000):
+    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
-        path, source, target), or None if the path comes to touch the vertex `avoid`.
+        path, source, target), or None if the path comes to touch the vertex `avoid`. With
+        `walk`, a first path that needs rerouting is replaced by the sleeve of the straight line
+        between the ends in the first unfolding, if that line can be walked (`_straight_sleeve`).
 
         Every reroute must shorten the path. One that does not (a far-side angle misread where
         bends crowd together) is undone and its vertices are left as they are, so the loop
@@ -550,6 +552,11 @@ class ShortestPaths:
                         reach = last
             if not changes:
                 return kept
+            walked = self._straight_sleeve(sleeve, corners, source, target) if walk else None
+            walk = False
+            if walked is not None:
+                sleeve, changes = walked, []        # not shorter: back to this path, nothing settled
+                continue
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
@@ -695,12 +702,10 @@ class ShortestPaths:
         if guide is not None:
             start, triangles, end, straight = guide
             sleeve = self._nearby_sleeve(source, start) + triangles[1:] + self._nearby_sleeve(end, target)[1:]
-            sleeve = _without_loops(sleeve)
-            # a straight guide whose ends moved: walk the new line (a guide between the same
+            # a straight guide whose ends moved may walk the new line (a guide between the same
             # points, a part of a path, holds its line already)
-            if straight and not (self._same_point(source, start) and self._same_point(target, end)):
-                sleeve = self._straight_sleeve(sleeve, source, target) or sleeve
-            best = self._locally_shortest(sleeve, source, target)
+            walk = straight and not (self._same_point(source, start) and self._same_point(target, end))
+            best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk)
         else:
             best = self._other_classes(self._locally_shortest(self.initial_sleeve(source, target), source, target))
             best = self._other_route(best, source, target)
@@ -783,15 +788,14 @@ class ShortestPaths:
         positions = self.mesh.positions(np.stack([p, q]))
         return float(np.linalg.norm(positions[0] - positions[1])) <= 1e-12 * self.mesh.scale
 
-    def _straight_sleeve(self, sleeve, source, target):
+    def _straight_sleeve(self, sleeve, corners, source, target):
         """The triangles that the straight line from `source` towards `target` crosses, when it
         reaches the target's triangle: the sleeve of a path with no bends, found in one walk
         rather than by rerouting round one vertex at a time. The line's direction is read off
-        the unfolded `sleeve`, a sleeve close to it (a warm start's). None where the walk meets
-        a vertex or the boundary, runs past the target, or an end point lies on an edge."""
+        `sleeve` unfolded (its `corners`), a sleeve close to it (a warm start's). None where the
+        walk meets a vertex or the boundary, runs past the target, or an end lies on an edge."""
         if np.any(source[1:] <= 0) or np.any(target[1:] <= 0):
             return None
-        corners, _ = self.unfold(sleeve)
         sx, sy = source[1:] @ corners[0]
         tx, ty = target[1:] @ corners[-1]
         dx, dy = tx - sx, ty - sy

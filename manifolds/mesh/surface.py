@@ -27,8 +27,8 @@ def _triangle_geometry(vertices, triangles):
     and π; |cross| is twice the area at every corner); and the cross product of its first two
     edges (T, 3), along the normal, twice the area long. Worked coordinate by coordinate, on
     (T, 3) arrays of the corners' x, y and z (one gather each, no (T, 3, 3) temporaries)."""
-    x, y, z = (np.take(column, triangles) for column in np.ascontiguousarray(vertices.T))
-    ex, ey, ez = (c[:, [1, 2, 0]] - c for c in (x, y, z))             # edge k: corner k → k + 1
+    corners = (np.take(column, triangles) for column in np.ascontiguousarray(vertices.T))
+    ex, ey, ez = (c[:, [1, 2, 0]] - c for c in corners)               # edge k: corner k → k + 1
     bx, by, bz = ex[:, [2, 0, 1]], ey[:, [2, 0, 1]], ez[:, [2, 0, 1]]    # the edge into corner k
     cross = np.stack([ey[:, 0] * -bz[:, 0] - ez[:, 0] * -by[:, 0],
                       ez[:, 0] * -bx[:, 0] - ex[:, 0] * -bz[:, 0],

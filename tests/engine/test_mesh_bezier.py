@@ -116,7 +116,7 @@ def test_warm_started_paths_are_as_short_as_a_global_search_on_a_smooth_sphere()
         mf.bezier(sphere.geodesic, controls, np.linspace(0, 1, 33))
     finally:
         del shortest.path, shortest._straight_sleeve
-    assert len(ratios) > 200 and sum(walked) > 100, (len(ratios), sum(walked))
+    assert len(ratios) > 200 and sum(walked) > 20, (len(ratios), sum(walked))
     assert max(ratios) < 1 + 1e-4
 
 

@@ -144,6 +144,35 @@ def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
     assert bends > 0
 
 
+def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
+    """On a planar grid, the warm start's walk from one point towards another (its direction from
+    any sleeve holding both) gives the triangles that the straight segment between them crosses,
+    in order: found independently by locating dense samples of the segment; and no walk starts
+    from a point on an edge."""
+    vertices, triangles = grid(n=8)
+    mesh = MeshSurface(vertices, triangles=triangles)
+    shortest = mesh.shortest_paths
+    rng = np.random.default_rng(12)
+    first = vertices[triangles][:, 0, :2]
+    e1, e2 = (vertices[triangles][:, k, :2] - first for k in (1, 2))
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    for _ in range(20):
+        ends, _ = mesh.closest_points(np.concatenate([rng.uniform(0.05, 0.95, size=(2, 2)), np.zeros((2, 1))], axis=1))
+        sleeve = shortest.initial_sleeve(ends[0], ends[1])
+        corners, _ = shortest.unfold(sleeve)
+        walked = shortest._straight_sleeve(sleeve, corners, ends[0], ends[1])
+        a, b = mesh.positions(ends)[:, :2]
+        d = a + np.linspace(0, 1, 4001)[:, None, None] * (b - a) - first          # (samples, T, 2)
+        v = (d[..., 0] * e2[:, 1] - d[..., 1] * e2[:, 0]) / det
+        w = (e1[:, 0] * d[..., 1] - e1[:, 1] * d[..., 0]) / det
+        inside = (v > 1e-9) & (w > 1e-9) & (v + w < 1 - 1e-9)
+        located = np.argmax(inside, axis=1)[inside.any(axis=1)]
+        crossed = located[np.concatenate([[True], located[1:] != located[:-1]])].tolist()
+        assert walked == crossed
+    edge_point = np.array([0.0, 0.5, 0.5, 0.0])          # on the edge opposite corner 0 of triangle 0
+    assert shortest._straight_sleeve([0], shortest.unfold([0])[0], edge_point, ends[1]) is None
+
+
 def test_a_warm_start_sleeve_loses_its_loops():
     """A sleeve that comes back to a triangle has the stretch between the two visits cut out:
     every triangle once, in the order of first visits that survive."""
