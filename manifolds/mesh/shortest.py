@@ -555,7 +555,9 @@ class ShortestPaths:
             walked = self._straight_sleeve(sleeve, corners, source, target) if walk else None
             walk = False
             if walked is not None:
-                sleeve, changes = walked, []        # not shorter: back to this path, nothing settled
+                # tighten the walked sleeve next; if its path is not shorter, the loop comes back
+                # to this one and reroutes it (with nothing settled)
+                sleeve, changes = walked, []
                 continue
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
@@ -785,6 +787,7 @@ class ShortestPaths:
                             direction / norm if norm > 0 else direction, bends=len(path) - 2)
 
     def _same_point(self, p, q):
+        """Whether two surface points are one position (to 1e-12 of the mesh's size)."""
         positions = self.mesh.positions(np.stack([p, q]))
         return float(np.linalg.norm(positions[0] - positions[1])) <= 1e-12 * self.mesh.scale
 
