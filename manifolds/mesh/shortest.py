@@ -788,8 +788,7 @@ class ShortestPaths:
 
     def _same_point(self, p, q):
         """Whether two surface points are one position (to 1e-12 of the mesh's size)."""
-        positions = self.mesh.positions(np.stack([p, q]))
-        return float(np.linalg.norm(positions[0] - positions[1])) <= 1e-12 * self.mesh.scale
+        return self.mesh._gap(p, q) <= 1e-12 * self.mesh.scale
 
     def _straight_sleeve(self, sleeve, corners, source, target):
         """The triangles that the straight line from `source` towards `target` crosses, when it
