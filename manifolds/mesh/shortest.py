@@ -6,10 +6,12 @@ algorithm; it is straight across every edge and bends only at sleeve vertices. W
 an interior vertex whose angle on the other side of the path is below π, the path is not locally
 shortest: the sleeve is rerouted around that vertex the other way and the funnel runs again.
 Every reroute shortens the path, so the loop ends with a locally shortest geodesic that passes a
-vertex only where both its angles are at least π. The first sleeve follows the A* shortest edge
-path, which puts the result in the homotopy class of the globally shortest path in practice.
+vertex only where both its angles are at least π. The first sleeve follows an A* path over edges
+and diagonals, and two more searches round the middle of that path, with tries of the other side
+of nearby vertices, look for the globally shortest path among the routes they find.
 """
 
+import heapq
 import math
 from dataclasses import dataclass
 
@@ -102,250 +104,218 @@ def unreached(ends, lengths, region):
 class ShortestPaths:
     """Shortest-geodesic queries on a MeshSurface (build once per mesh, query many times)."""
 
-    def __init__(self, mesh, steiner=3):
+    def __init__(self, mesh):
         self.mesh = mesh
         topo = mesh.topology
         self.topo = topo
-        self.steiner = int(steiner)
         vertex_count = len(mesh.vertices)
-        # undirected edges: one id per half-edge pair, with its canonical half-edge
-        h = np.arange(len(topo.origin))
-        canonical = (topo.twin < 0) | (h < topo.twin)
-        self.edge_half = h[canonical]
-        numbered = np.cumsum(canonical) - 1                   # each canonical half-edge's id
-        edge_id = np.where(canonical, numbered, numbered[topo.twin])
-        self.edge_of_half = edge_id
-        # a graph node is a vertex (id < V) or the s-th of `steiner` points on edge e
-        # (id V + e * steiner + s); every triangle lists the nodes on its boundary
-        # in its triangle, the j-th point of edge k sits at fraction (j + 1) / (steiner + 1) from
-        # corner k to corner k + 1; ids count along the edge's canonical direction
-        k = self.steiner
-        nodes = np.empty((len(mesh.triangles), 3 + 3 * k), dtype=np.int64)
-        nodes[:, :3] = mesh.triangles
-        first = vertex_count + edge_id * k + np.where(canonical, 0, k - 1)
-        step = np.where(canonical, 1, -1)
-        steiner_ids = nodes[:, 3:].reshape(-1, 3, k)
-        for j in range(k):
-            steiner_ids[:, :, j] = (first + j * step).reshape(-1, 3)
-        self.triangle_nodes = nodes
-        weights = [np.eye(3)]
-        for corner in range(3):
-            fraction = (np.arange(k) + 1) / (k + 1)
-            rows = np.zeros((k, 3))
-            rows[:, corner], rows[:, (corner + 1) % 3] = 1 - fraction, fraction
-            weights.append(rows)
-        self.node_weights = np.concatenate(weights)           # (3 + 3k, 3)
-        self._best = None                                     # A* costs, reused across queries
         order, _ = stable_sort(topo.origin, vertex_count)
+        self.vertex_halves = order                       # each vertex's corners, in one block
         self.vertex_triangles = order // 3
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
+        # the search graph: from each corner a step along its edge to the next corner, and one
+        # across the diagonal of the pair of triangles beyond the opposite edge; a boundary
+        # edge is also walked backwards from its end
+        beyond = _rolled(topo.twin, 1)                   # the twin of the edge opposite each corner
+        self.diagonal_end = np.where(beyond >= 0, mesh.triangles.ravel()[beyond + _step_back(beyond)], -1)
+        open_halves = np.flatnonzero(topo.twin < 0)
+        self._boundary_in = {}
+        for half, end in zip(open_halves.tolist(), topo.target[open_halves].tolist()):
+            self._boundary_in.setdefault(end, []).append(half)
+        self._measure_graph()
+
+    def _measure_graph(self):
+        """The length of each corner's diagonal step on this surface, in the two triangles
+        unfolded, or infinity where they are not convex at the edge between them (the straight
+        line between their far corners would leave them) or at the boundary.
+
+        For half-edge u → v of a triangle u v p, p sits at (x, y) from u along u → v, y > 0;
+        the twin's far corner q sits at (|uv| − x', −y') with the twin's own (x', y')."""
+        edge = self.mesh.edge_length
+        after, before = _rolled(edge, 1), _rolled(edge, 2)             # |vp|, |pu|
+        before *= before
+        x = after
+        x *= -after
+        x += before
+        x += edge * edge
+        x /= np.where(edge > 0, 2.0 * edge, 1.0)
+        y = before
+        y -= x * x
+        np.maximum(y, 0.0, out=y)
+        np.sqrt(y, out=y)
+        twin = self.topo.twin
+        inner = twin >= 0
+        far = (x + 1j * y)[np.where(inner, twin, 0)]                    # one gather for both
+        qx, height = edge - far.real, y + far.imag
+        # p q crosses the open edge where the crossing's distance from u lies in (0, |uv|)
+        crossing = x * height + (qx - x) * y
+        convex = inner & (height > 0) & (crossing > 0) & (crossing < edge * height)
+        qx -= x
+        qx *= qx
+        height *= height
+        qx += height
+        across = np.where(convex, np.sqrt(qx), np.inf)                   # per half-edge
+        self.diagonal_length = _rolled(across, 1)                        # per corner
 
     def on(self, mesh):
         """These queries on another surface of the same connectivity (moved vertices): the graph
-        tables are shared, the search state is not."""
+        is shared; its lengths are measured on the new surface by its first graph search (a
+        sculpt stroke whose remembered paths all stay needs none)."""
         other = object.__new__(ShortestPaths)
         other.__dict__.update(self.__dict__)
-        other.mesh, other._best = mesh, None                  # with it the search's parents
+        other.mesh, other.diagonal_length = mesh, None
         return other
 
     # -- the first sleeve ------------------------------------------------------------------------
-    def _node_triangles(self, node):
-        if node < self.vertex_count:
-            return self.vertex_triangles[self.vertex_offsets[node]:self.vertex_offsets[node + 1]]
-        half = self.edge_half[(node - self.vertex_count) // self.steiner]
-        twin = self.topo.twin[half]
-        return [half // 3] if twin < 0 else [half // 3, twin // 3]
-
-    def _triangle_node_positions(self, triangles):
-        """Positions (m, 3 + 3k, 3) of the nodes on the boundaries of `triangles`."""
-        corners = self.mesh.vertices[self.mesh.triangles[triangles]]
-        return np.einsum("nc,mcx->mnx", self.node_weights, corners)
+    def _vertex_fans(self, vertices):
+        """The triangles (with repeats) round any of `vertices`."""
+        vertices = np.asarray(vertices, dtype=np.int64)
+        low, high = self.vertex_offsets[vertices], self.vertex_offsets[vertices + 1]
+        counts = high - low
+        return self.vertex_triangles[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
 
     def _ends(self, point):
-        """Graph nodes a surface point reaches straight inside its triangle, their positions and
-        distances: the vertex itself for a point at a vertex, else its triangle's boundary nodes."""
+        """The vertices a surface point reaches straight inside its triangle, with their
+        distances: the vertex itself for a point at a vertex, else its triangle's corners."""
         triangle, bary = int(point[0]), point[1:]
-        nodes = self.triangle_nodes[triangle]
-        positions = self._triangle_node_positions([triangle])[0]
+        corners = self.mesh.triangles[triangle]
         if np.count_nonzero(bary > 0) == 1:
-            corner = int(np.argmax(bary))
-            return [int(nodes[corner])], positions[corner:corner + 1], [0.0], triangle
-        distance = np.linalg.norm(positions - self.mesh.positions(point), axis=1)
-        return nodes.tolist(), positions, distance.tolist(), triangle
-
-    def _node_positions(self, nodes):
-        """Positions (m, 3) of graph nodes: vertices, and Steiner points at fraction (s + 1) /
-        (steiner + 1) along their edge's canonical half-edge."""
-        nodes = np.asarray(nodes, dtype=np.int64)
-        vertices = self.mesh.vertices
-        out = np.empty((len(nodes), 3))
-        on_vertex = nodes < self.vertex_count
-        out[on_vertex] = vertices[nodes[on_vertex]]
-        steiner = nodes[~on_vertex] - self.vertex_count
-        half = self.edge_half[steiner // self.steiner]
-        fraction = ((steiner % self.steiner + 1) / (self.steiner + 1))[:, None]
-        out[~on_vertex] = (1 - fraction) * vertices[self.topo.origin[half]] + fraction * vertices[self.topo.target[half]]
-        return out
-
-    def _nodes_triangles(self, nodes):
-        """The triangles (with repeats) that hold any of the graph nodes on their boundary."""
-        nodes = np.asarray(nodes, dtype=np.int64)
-        on_vertex = nodes[nodes < self.vertex_count]
-        low, high = self.vertex_offsets[on_vertex], self.vertex_offsets[on_vertex + 1]
-        counts = high - low
-        fans = self.vertex_triangles[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
-        half = self.edge_half[(nodes[nodes >= self.vertex_count] - self.vertex_count) // self.steiner]
-        twin = self.topo.twin[half]
-        return np.concatenate([fans, half // 3, twin[twin >= 0] // 3])
+            return {int(corners[np.argmax(bary)]): 0.0}
+        distance = np.linalg.norm(self.mesh.vertices[corners] - self.mesh.positions(point), axis=1)
+        return dict(zip(corners.tolist(), distance.tolist()))
 
     def _graph_path(self, source, target, blocked=None):
-        """Shortest path over vertices and Steiner points on edges (segments inside single
-        triangles), from the source to the target, not crossing the triangles in `blocked` (a
-        boolean mask). Returns the node list and, per step, a triangle holding it."""
-        if self._best is None:
-            count = self.vertex_count + self.steiner * len(self.edge_half)
-            self._best = np.full(count, math.inf)
-            self._parent = np.full(count, -1, dtype=np.int64)
-            self._via = np.full(count, -1, dtype=np.int64)
-        touched = []
-        try:
-            return self._search(source, target, touched, blocked)
-        finally:
-            for nodes in touched:
-                self._best[nodes] = math.inf
+        """A* over the search graph (edges and diagonals) from the source's triangle corners to
+        the target's, with the straight-line distance to the target as its bound, not crossing
+        the triangles in `blocked` (a boolean mask). Returns the vertices and, per step, a
+        half-edge holding its edge (in an open triangle), or −1 − h for the diagonal across
+        half-edge h from the corner opposite it.
 
-    def _search(self, source, target, touched, blocked):
-        """A* with the straight-line distance to the target as its bound, a bucket of nodes at a
-        time: each round expands the waiting nodes whose bound lies within BUCKET edges of the
-        lowest, and every triangle around them relaxes all pairs of its boundary nodes at once.
-        A node waits again whenever its cost improves, so the result is the graph's shortest
-        path; the rounds end when no waiting node can still beat the best cost to the target."""
-        best, parent, via = self._best, self._parent, self._via
-        t_pos = self.mesh.positions(target)
-        finish_nodes, _, finish, _ = self._ends(target)
-        finish_nodes, finish = np.asarray(finish_nodes, dtype=np.int64), np.asarray(finish, dtype=np.float64)
-        start_nodes, _, start_cost, s_tri = self._ends(source)
-        front = np.asarray(start_nodes, dtype=np.int64)
-        best[front], parent[front], via[front] = start_cost, -1, s_tri
-        touched.append(front)
-        upper = float(np.min(best[finish_nodes] + finish))
-        width = self.triangle_nodes.shape[1]
-        slack = 1e-12 * self.mesh.scale
-        step = self.BUCKET * self.mesh.typical_edge
-        waiting = np.empty(0, dtype=np.int64)
-        waiting_bound = np.empty(0)
-        front_bound = best[front] + np.sqrt(np.sum((self._node_positions(front) - t_pos) ** 2, axis=1))
-        while True:
-            # expand the nodes whose bound lies within one bucket of the lowest (Δ-stepping), the
-            # others wait; a waiting node improved since is in the front already
-            waiting = np.concatenate([waiting, front])
-            waiting_bound = np.concatenate([waiting_bound, front_bound])
-            keep = waiting_bound < upper
-            waiting, waiting_bound = waiting[keep], waiting_bound[keep]
-            if not len(waiting):
+        Pure Python on purpose: a path between nearby points expands a few hundred vertices,
+        where a heap beats vectorised rounds. The diagonals bring the graph's distances closer
+        to the surface's, so the sleeve starts round the right side of bumps more often."""
+        mesh, twin, origin = self.mesh, self.topo.twin, self.topo.origin
+        vertices, offsets, halves = mesh.vertices, self.vertex_offsets, self.vertex_halves
+        if self.diagonal_length is None:
+            self._measure_graph()
+        target_of, diagonal_end, lengths, diagonal_length = \
+            self.topo.target, self.diagonal_end, mesh.edge_length, self.diagonal_length
+        incoming = self._boundary_in
+        tx, ty, tz = mesh.positions(target).tolist()
+        start, finish = self._ends(source), self._ends(target)
+        cost, parent, via = {}, {}, {}
+        heap = []
+        for vertex, distance in start.items():
+            x, y, z = vertices[vertex].tolist()
+            cost[vertex], parent[vertex], via[vertex] = distance, -1, int(source[0])
+            heap.append((distance + math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2), distance, vertex))
+        heapq.heapify(heap)
+        upper, answer = math.inf, -1
+        for vertex, distance in finish.items():
+            if vertex in cost and cost[vertex] + distance < upper:
+                upper, answer = cost[vertex] + distance, vertex
+        pop, push = heapq.heappop, heapq.heappush
+        while heap:
+            bound, reached, vertex = pop(heap)
+            if bound >= upper:
                 break
-            now = waiting_bound <= waiting_bound.min() + step
-            front = np.unique(waiting[now])
-            waiting, waiting_bound = waiting[~now], waiting_bound[~now]
-            triangles = np.unique(self._nodes_triangles(front))
-            if blocked is not None:
-                triangles = triangles[~blocked[triangles]]
-            nodes = self.triangle_nodes[triangles]                           # (m, w)
-            positions = self._triangle_node_positions(triangles)            # (m, w, 3)
-            cost, source_node = self._relax(nodes, positions)
-            reached = nodes.ravel()
-            better = np.flatnonzero(cost < best[reached] - slack)
-            if len(better) == 0:
-                front, front_bound = front[:0], front_bound[:0]
-                continue
-            order = better[np.argsort(cost[better], kind="stable")]
-            _, first = np.unique(reached[order], return_index=True)          # each node's cheapest
-            better = order[first]
-            improved = reached[better]
-            best[improved] = cost[better]
-            parent[improved] = source_node[better]
-            via[improved] = triangles[better // width]
-            touched.append(improved)
-            upper = min(upper, float(np.min(best[finish_nodes] + finish)))
-            front_bound = cost[better] + np.sqrt(np.sum((positions.reshape(-1, 3)[better] - t_pos) ** 2, axis=1))
-            front = improved
-        if not math.isfinite(upper):
+            if reached > cost[vertex]:
+                continue                                   # a stale entry
+            low, high = offsets.item(vertex), offsets.item(vertex + 1)
+            corners = halves[low:high]
+            out = corners.tolist()
+            steps = out + [-1 - 3 * (h // 3) - (h + 1) % 3 for h in out]      # edges, then diagonals
+            near = target_of[corners].tolist() + diagonal_end[corners].tolist()
+            step_lengths = lengths[corners].tolist() + diagonal_length[corners].tolist()
+            for half in incoming.get(vertex, ()):
+                steps.append(half)
+                near.append(origin.item(half))
+                step_lengths.append(lengths.item(half))
+            for end, step, length, (x, y, z) in zip(near, steps, step_lengths, vertices[near].tolist()):
+                through = reached + length
+                if through >= cost.get(end, math.inf):
+                    continue
+                if blocked is not None:
+                    step = _open_step(step, twin, blocked)
+                    if step is None:
+                        continue
+                cost[end], parent[end], via[end] = through, vertex, step
+                if end in finish and through + finish[end] < upper:
+                    upper, answer = through + finish[end], end
+                push(heap, (through + math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2), through, end))
+        if answer < 0:
             raise ManifoldError("geodesic: the two points lie on different connected components")
-        answer = int(finish_nodes[np.argmin(best[finish_nodes] + finish)])
-        nodes, triangles = [answer], []
+        nodes, crossings = [answer], []
         while parent[nodes[-1]] != -1:
-            triangles.append(int(via[nodes[-1]]))
-            nodes.append(int(parent[nodes[-1]]))
-        return nodes[::-1], triangles[::-1]
+            crossings.append(via[nodes[-1]])
+            nodes.append(parent[nodes[-1]])
+        return nodes[::-1], crossings[::-1]
 
-    #: Width of the search's buckets, in typical edge lengths: nodes whose bound lies within one
-    #: bucket of the lowest are expanded together.
-    BUCKET = 0.5
-
-    def _relax(self, nodes, positions, chunk=2048):
-        """For the boundary nodes (m, w) of triangles at `positions` (m, w, 3): each node's
-        cheapest cost through another node of the same triangle, and that node (both (m·w,))."""
-        best = self._best
-        cost, source = np.empty(nodes.size), np.empty(nodes.size, dtype=np.int64)
-        width = nodes.shape[1]
-        for first in range(0, len(nodes), chunk):
-            block, at = nodes[first:first + chunk], positions[first:first + chunk]
-            step = at[:, :, None] - at[:, None]
-            gaps = np.sqrt(np.einsum("mijx,mijx->mij", step, step))
-            through = best[block][:, :, None] + gaps                         # from node i to node j
-            origin = np.argmin(through, axis=1)
-            span = slice(first * width, (first + len(block)) * width)
-            cost[span] = np.take_along_axis(through, origin[:, None], axis=1).ravel()
-            source[span] = np.take_along_axis(block, origin, axis=1).ravel()
-        return cost, source
-
-    def _walk(self, vertex, from_triangle, to_triangle, step):
+    def _walk(self, vertex, from_triangle, to_triangle, clockwise):
         """Triangles around `vertex` from one triangle to another (inclusive) in one rotational
-        direction, or None where the boundary is in the way."""
+        direction and the sum of their angles at `vertex`, or (None, that sum so far) where the
+        boundary is in the way."""
+        twin, angles = self.topo.twin, self.mesh.corner_angle
         start = self._corner(from_triangle, vertex)
-        run, corner = [from_triangle], start
+        run, corner, angle = [from_triangle], start, angles.item(start)
         while run[-1] != to_triangle:
-            corner = int(step(corner))
+            if clockwise:
+                opposite = twin.item(corner)
+                corner = 3 * (opposite // 3) + (opposite + 1) % 3 if opposite >= 0 else -1
+            else:
+                corner = twin.item(3 * (corner // 3) + (corner + 2) % 3)
             if corner < 0 or corner == start:
-                return None
+                return None, angle
             run.append(corner // 3)
-        return run
+            angle += angles.item(corner)
+        return run, angle
 
     def _fan(self, vertex, from_triangle, to_triangle):
-        """The narrower of the two ways around `vertex` between two of its triangles."""
-        ways = [self._walk(vertex, from_triangle, to_triangle, step)
-                for step in (self.topo.rotate, self.topo.rotate_back)]
-        ways = [w for w in ways if w is not None]
-        if not ways:
+        """The narrower of the two ways around `vertex` between two of its triangles (both hold
+        the end triangles, so one way's angle is the vertex's angle sum less the other's plus
+        the two ends', at an interior vertex)."""
+        way, angle = self._walk(vertex, from_triangle, to_triangle, clockwise=False)
+        if way is not None and not self.topo.is_boundary_vertex[vertex]:
+            ends = self.mesh.corner_angle.item(self._corner(from_triangle, vertex)) + \
+                self.mesh.corner_angle.item(self._corner(to_triangle, vertex))
+            if angle <= self.mesh.angle_sum[vertex] - angle + ends:
+                return way
+        other, other_angle = self._walk(vertex, from_triangle, to_triangle, clockwise=True)
+        if way is None and other is None:
             raise ManifoldError(f"geodesic: triangles {from_triangle} and {to_triangle} do not share vertex {vertex}")
-        return min(ways, key=lambda way: self._angle(vertex, way))
-
-    def _angle(self, vertex, triangles):
-        mesh = self.mesh
-        return sum(float(mesh.corner_angle[t, list(mesh.triangles[t]).index(vertex)]) for t in triangles)
+        if way is None or (other is not None and other_angle < angle):
+            return other
+        return way
 
     def _corner(self, triangle, vertex):
-        corners = self.mesh.triangles[triangle]
-        k = int(np.flatnonzero(corners == vertex)[0])
-        return 3 * triangle + k
+        triangles = self.mesh.triangles
+        for k in range(3):
+            if triangles.item(3 * triangle + k) == vertex:
+                return 3 * triangle + k
+        raise ManifoldError(f"geodesic: triangle {triangle} has no vertex {vertex}")
 
     def initial_sleeve(self, source, target, blocked=None):
-        """Triangles along the A* graph path: consecutive steps share an edge point (their
-        triangles are neighbours) or a vertex (joined by the narrower fan around it)."""
+        """Triangles along the graph search's path: round each vertex of it by the narrower fan,
+        from the triangle the path arrived in to the one holding its next step (both triangles
+        of a diagonal)."""
         s_tri, t_tri = int(source[0]), int(target[0])
         if s_tri == t_tri:
             return [s_tri]
         nodes, steps = self._graph_path(source, target, blocked)
+        twin = self.topo.twin
         sleeve = [s_tri]
-        for node, triangle in zip(nodes, steps + [t_tri]):
-            if triangle == sleeve[-1]:
-                continue
-            if node < self.vertex_count:
-                way = self._fan(node, sleeve[-1], triangle)
+        for node, step in zip(nodes, steps + [None]):
+            if step is None:
+                towards, across = t_tri, None
+            elif step >= 0:
+                towards, across = step // 3, None
             else:
-                way = [sleeve[-1], triangle]
-            sleeve.extend(t for t in way[1:] if t != sleeve[-1])
+                towards, across = (-1 - step) // 3, twin.item(-1 - step) // 3
+            if towards != sleeve[-1]:
+                sleeve.extend(t for t in self._fan(node, sleeve[-1], towards)[1:] if t != sleeve[-1])
+            if across is not None:
+                sleeve.append(across)
         return _without_backtracking(sleeve)
 
     def _nearby_sleeve(self, source, target, reach=64):
@@ -488,9 +458,9 @@ class ShortestPaths:
     def _way_round(self, sleeve, first, last, vertex):
         """The triangles from sleeve[first] to sleeve[last] around `vertex` the other way from
         the sleeve's own run between them, or None if the boundary blocks it."""
-        forward = int(self.topo.rotate(self._corner(sleeve[first], vertex))) // 3
-        step = self.topo.rotate_back if forward == sleeve[first + 1] else self.topo.rotate
-        return self._walk(vertex, sleeve[first], sleeve[last], step)
+        corner = self._corner(sleeve[first], vertex)
+        forward = self.topo.twin.item(3 * (corner // 3) + (corner + 2) % 3) // 3    # counter-clockwise
+        return self._walk(vertex, sleeve[first], sleeve[last], clockwise=forward == sleeve[first + 1])[0]
 
     @staticmethod
     def _replaced(sleeve, changes):
@@ -514,20 +484,28 @@ class ShortestPaths:
         around = sum(angles[j][rows[j].index(vertex)] for j in range(first, last + 1))
         return self.mesh.angle_sum[vertex] - (around - inward - outward), first, last
 
-    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False):
+    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
         path, source, target), or None if the path comes to touch the vertex `avoid`. With
-        `walk`, a first path that needs rerouting is replaced by the sleeve of the straight line
-        between the ends in the first unfolding, if that line can be walked (`_straight_sleeve`).
+        `walk`, the straight line between the ends in the first unfolding is walked when the
+        first path needs rerouting, or at once with `walk_first` (`_straight_sleeve`): where it
+        reaches the target straight and shorter, that is the path; where it can be walked but
+        bends, its sleeve replaces the first one.
 
         Every reroute must shorten the path. One that does not (a far-side angle misread where
         bends crowd together) is undone and its vertices are left as they are, so the loop
         cannot cycle."""
         mesh = self.mesh
-        kept, settled, changes = None, set(), []
+        kept, settled, changes, walked = None, set(), [], None
         for _ in range(max_reroutes):
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve)
+            if walk and walk_first:
+                walk, walked = False, self._straight_sleeve(sleeve, corners, source, target)
+                if walked is not None:
+                    walked, line = walked
+                    if line is not None:
+                        return line                # straight in its sleeve: locally shortest
             path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
             length = sum(math.dist(a[0], b[0]) for a, b in zip(path[:-1], path[1:]))
             if kept is not None and length >= kept[0] * (1 - 1e-15):
@@ -552,12 +530,16 @@ class ShortestPaths:
                         reach = last
             if not changes:
                 return kept
-            walked = self._straight_sleeve(sleeve, corners, source, target) if walk else None
-            walk = False
+            if walk:
+                walk, walked = False, self._straight_sleeve(sleeve, corners, source, target)
+                if walked is not None:
+                    walked, line = walked
+                    if line is not None and line[0] < length:
+                        return line
             if walked is not None:
                 # tighten the walked sleeve next; if its path is not shorter, the loop comes back
                 # to this one and reroutes it (with nothing settled)
-                sleeve, changes = walked, []
+                sleeve, changes, walked = walked, [], None
                 continue
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
@@ -581,19 +563,18 @@ class ShortestPaths:
             touched = {v for _, v, _ in path}
             polyline = np.array([p for p, _, _ in path])
             runs = {}
-            for j, triangle in enumerate(sleeve):
-                for k, vertex in enumerate(mesh.triangles[triangle].tolist()):
-                    runs.setdefault(vertex, []).append((j, k))
-            for vertex, places in runs.items():
-                if vertex in touched or mesh.topology.is_boundary_vertex[vertex]:
-                    continue
-                defect = 2 * math.pi - mesh.angle_sum[vertex]
-                j0, k0 = places[0]
-                here = corners[j0, k0]
-                lever = math.dist(here, polyline[0]) * math.dist(here, polyline[-1]) / max(length, 1e-300)
-                if _distance_to_polyline(here, polyline) > 1.5 * abs(defect) * lever:
-                    continue
-                indices = [j for j, _ in places]
+            for j, row in enumerate(view[0]):
+                for vertex in row:
+                    runs.setdefault(vertex, []).append(j)
+            candidates = [v for v in runs if v not in touched]
+            candidates = np.array(candidates, dtype=np.int64)[~mesh.topology.is_boundary_vertex[candidates]]
+            first_place = np.array([runs[v][0] for v in candidates.tolist()], dtype=np.int64)
+            here = corners[first_place, np.argmax(mesh.triangles[np.asarray(sleeve)[first_place]] == candidates[:, None], axis=1)]
+            defect = 2 * math.pi - mesh.angle_sum[candidates]
+            lever = np.linalg.norm(here - polyline[0], axis=1) * np.linalg.norm(here - polyline[-1], axis=1) / max(length, 1e-300)
+            near = _distances_to_polyline(here, polyline) <= 1.5 * np.abs(defect) * lever
+            for vertex, defect in zip(candidates[near].tolist(), defect[near].tolist()):
+                indices = runs[vertex]
                 if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:
                     continue
                 way = self._way_round(sleeve, indices[0], indices[-1], vertex)
@@ -703,44 +684,59 @@ class ShortestPaths:
             raise ManifoldError("geodesic: the two points lie on different connected components")
         if guide is not None:
             start, triangles, end, straight = guide
-            sleeve = self._nearby_sleeve(source, start) + triangles[1:] + self._nearby_sleeve(end, target)[1:]
+            head, tail = self._nearby_sleeve(source, start), self._nearby_sleeve(end, target)
+            sleeve = head + triangles[1:] + tail[1:]
             # a straight guide whose ends moved may walk the new line (a guide between the same
-            # points, a part of a path, holds its line already)
+            # points, a part of a path, holds its line already); it walks at once when an end
+            # left the guide's end triangle, where the line mostly leaves the joined sleeve
             walk = straight and not (self._same_point(source, start) and self._same_point(target, end))
-            best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk)
+            best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk,
+                                          walk_first=len(head) > 1 or len(tail) > 1)
         else:
-            best = self._other_classes(self._locally_shortest(self.initial_sleeve(source, target), source, target))
-            best = self._other_route(best, source, target)
+            best = self._global(source, target)
         _, sleeve, corners, portals, path, source, target = best
         return self._pieces(sleeve, corners, portals, path, source, target)
 
-    def _other_route(self, best, source, target):
-        """The best path found by a second graph search that may not use the middle of the first
-        path's sleeve: routes on the other side of a hole, handle or bump, which the first
-        search can miss when their lengths nearly tie.
+    def _global(self, source, target):
+        """The shortest path found from scratch: of the routes' locally shortest paths
+        (`_routes`), each distinct one is tried past nearby vertices on their other side
+        (`_other_classes`), and the shortest result is kept."""
+        best, tried = None, []
+        for route in self._routes(source, target):
+            if route[1] in tried:
+                continue                                   # the same sleeve as a route before
+            tried.append(route[1])
+            route = self._other_classes(route)
+            if best is None or route[0] < best[0] * (1 - 1e-12):
+                best = route
+        return best
 
-        The search first keeps a ring of triangles clear of that middle too, so that it goes
-        round whatever lies beside the path rather than along its edge; where that leaves no way
-        (the ends hemmed in), it may pass next to the middle."""
-        sleeve = best[1]
+    def _routes(self, source, target):
+        """Locally shortest paths along up to three graph searches. The first is free; the other
+        two may not use the middle of the first path's sleeve: routes on the other side of a
+        hole, handle or bump, which the first search can miss when their lengths nearly tie.
+        One of them keeps a ring of triangles clear of that middle too, so that it goes round
+        whatever lies beside the path rather than along its edge; the other may pass next to
+        the middle (the only way when the ends are hemmed in)."""
+        first = self._locally_shortest(self.initial_sleeve(source, target), source, target, walk=True, walk_first=True)
+        routes, sleeve = [first], first[1]
         if len(sleeve) < 8:
-            return best
+            return routes
         triangles = self.mesh.triangles
         margin = len(sleeve) // 4
         inside = np.asarray(sleeve[margin:len(sleeve) - margin], dtype=np.int64)
         middle = np.zeros(len(triangles), dtype=bool)
         middle[inside] = True
-        ring = np.zeros(len(triangles), dtype=bool)       # every triangle touching the middle
-        ring[self._nodes_triangles(np.unique(triangles[inside]))] = True
+        ring = np.zeros(len(triangles), dtype=bool)           # every triangle touching the middle
+        ring[self._vertex_fans(np.unique(triangles[inside]))] = True
         ring[[sleeve[0], sleeve[-1]]] = False
         for blocked in (ring, middle):
             try:
                 detour = self.initial_sleeve(source, target, blocked)
             except ManifoldError:
-                continue      # no way round
-            other = self._other_classes(self._locally_shortest(detour, source, target))
-            return other if other[0] < best[0] * (1 - 1e-12) else best
-        return best
+                continue                                       # no way round
+            routes.append(self._locally_shortest(detour, source, target, walk=True, walk_first=True))
+        return routes
 
     def _trim_ends(self, sleeve, source, target):
         """Start in the last sleeve triangle that still contains the source point (it may sit on a
@@ -792,11 +788,18 @@ class ShortestPaths:
 
     def _straight_sleeve(self, sleeve, corners, source, target):
         """The triangles that the straight line from `source` towards `target` crosses, when it
-        reaches the target's triangle: the sleeve of a path with no bends, found in one walk
-        rather than by rerouting round one vertex at a time. The line's direction is read off
-        `sleeve` unfolded (its `corners`), a sleeve close to it (a warm start's). None where the
-        walk meets a vertex or the boundary, runs past the target, or an end lies on an edge."""
-        if np.any(source[1:] <= 0) or np.any(target[1:] <= 0):
+        reaches the target: the sleeve of a path with no bends, found in one walk rather than by
+        rerouting round one vertex at a time. The line's direction is read off `sleeve` unfolded
+        (its `corners`), a sleeve close to it. An end at a vertex is joined by the narrower fan
+        round it. None where the walk meets another vertex or the boundary, runs past the
+        target, or an end lies inside an edge.
+
+        Returns (the triangles, the straight path), the second a result of `_locally_shortest`
+        when both ends lie inside triangles and the segment between them, in the walk's own
+        unfolding, passes every edge it crosses strictly inside (else None): the path in that
+        sleeve is then straight, with no funnel to run."""
+        inside_source, inside_target = np.count_nonzero(source[1:] > 0), np.count_nonzero(target[1:] > 0)
+        if 2 in (inside_source, inside_target):
             return None
         sx, sy = source[1:] @ corners[0]
         tx, ty = target[1:] @ corners[-1]
@@ -804,46 +807,155 @@ class ShortestPaths:
         reach2 = dx * dx + dy * dy
         if reach2 == 0.0:
             return None
+        start = self._leave_source(int(sleeve[0]), corners[0].tolist(), source, (sx, sy, dx, dy))
+        if start is None:
+            return None
+        walked, (triangle, k, ax, ay, bx, by) = start
+        # the walk's own unfolding (2D corners in mesh corner order, flat), kept while it starts
+        # inside its first triangle
+        placed = corners[0].ravel().tolist() if inside_source == 3 else None
+        portals = []
+        vertex_of = self.mesh.triangles
+        goal = int(target[0])
+        goal_vertex = int(vertex_of[goal, int(np.argmax(target[1:]))]) if inside_target == 1 else -1
         slack, beyond = 1e-12 * reach2, 1.5 * reach2
-        side = [dx * (y - sy) - dy * (x - sx) for x, y in corners[0].tolist()]   # > 0: left of the line
-        if min(abs(c) for c in side) <= slack:
-            return None
-        # the edge ahead runs from a corner right of the line to one left of it
-        exits = [k for k in range(3) if side[k] < 0 < side[(k + 1) % 3]]
-        if not exits:
-            return None
-        triangle, k = int(sleeve[0]), exits[0]
-        (ax, ay), (bx, by) = corners[0][k].tolist(), corners[0][(k + 1) % 3].tolist()
-        goal, twin, lengths = int(target[0]), self.topo.twin, self.mesh.edge_length
-        walked = [triangle]
         for _ in range(4 * len(sleeve) + 16):
-            half = 3 * triangle + k
-            other = twin.item(half)
-            if other < 0:
-                return None
-            triangle, entry = divmod(other, 3)
-            walked.append(triangle)
             if triangle == goal:
-                return walked
-            # the neighbour: its corner `entry` is b, entry + 1 is a, and its third corner c
-            # lies left of b → a, placed from the neighbour's edge lengths
-            base = lengths.item(half)
-            to_c = lengths.item(3 * triangle + (entry + 2) % 3)           # c → b
-            from_a = lengths.item(3 * triangle + (entry + 1) % 3)         # a → c
-            if base == 0.0:
+                line = None if placed is None or inside_target != 3 else \
+                    self._straight_line(walked, placed, portals, source, target)
+                return walked, line
+            half = 3 * triangle + k
+            crossed = self._across(half, ax, ay, bx, by)
+            if crossed is None:
                 return None
-            along = (to_c * to_c - from_a * from_a + base * base) / (2.0 * base)
-            up = math.sqrt(max(to_c * to_c - along * along, 0.0))
-            ux, uy = (ax - bx) / base, (ay - by) / base
-            cx, cy = bx + along * ux - up * uy, by + along * uy + up * ux
+            if placed is not None:
+                portals.append((vertex_of.item(3 * triangle + (k + 1) % 3), vertex_of.item(half), (bx, by), (ax, ay)))
+            triangle, entry, vertex, cx, cy = crossed
+            walked.append(triangle)
+            if placed is not None:
+                row = [0.0] * 6
+                row[2 * entry:2 * entry + 2] = bx, by
+                row[2 * ((entry + 1) % 3):2 * ((entry + 1) % 3) + 2] = ax, ay
+                row[2 * ((entry + 2) % 3):2 * ((entry + 2) % 3) + 2] = cx, cy
+                placed.extend(row)
+            if vertex == goal_vertex:                      # at the target: round it to its triangle
+                return walked + self._fan(vertex, triangle, goal)[1:], None
             turn = dx * (cy - sy) - dy * (cx - sx)
-            if abs(turn) <= slack or (cx - sx) * dx + (cy - sy) * dy > beyond:
+            if triangle != goal and (abs(turn) <= slack or (cx - sx) * dx + (cy - sy) * dy > beyond):
                 return None                                   # through a vertex, or past the target
             if turn > 0:
                 k, bx, by = (entry + 1) % 3, cx, cy           # out across a → c
             else:
                 k, ax, ay = (entry + 2) % 3, cx, cy           # out across c → b
         return None
+
+    def _straight_line(self, sleeve, placed, portals, source, target):
+        """The straight path from `source` to `target` through a walked sleeve (its 2D corners
+        `placed` and `portals`), as `_locally_shortest` returns it, or None when the segment does
+        not pass strictly inside every portal."""
+        corners = np.array(placed).reshape(-1, 3, 2)
+        start, end = source[1:] @ corners[0], target[1:] @ corners[-1]
+        if len(portals):
+            direction = end - start
+            ends = np.array([left + right for _, _, left, right in portals]).reshape(-1, 2, 2) - start
+            side = direction[0] * ends[:, :, 1] - direction[1] * ends[:, :, 0]
+            slack = 1e-12 * float(direction @ direction)
+            if not (np.all(side[:, 0] > slack) and np.all(side[:, 1] < -slack)):
+                return None
+        path = [(start, -1, -1), (end, -1, len(portals))]
+        return math.dist(start, end), sleeve, corners, portals, path, source, target
+
+    def _across(self, half, ax, ay, bx, by):
+        """Cross half-edge `half`, placed in 2D from a = (ax, ay) to b = (bx, by), into its twin's
+        triangle: (that triangle, the twin's corner index, the third corner's vertex and 2D
+        position, left of b → a, placed from the neighbour's edge lengths), or None at the
+        boundary or a zero-length edge."""
+        other = self.topo.twin.item(half)
+        lengths = self.mesh.edge_length
+        base = lengths.item(half)
+        if other < 0 or base == 0.0:
+            return None
+        triangle, entry = divmod(other, 3)
+        to_c = lengths.item(3 * triangle + (entry + 2) % 3)           # c → b
+        from_a = lengths.item(3 * triangle + (entry + 1) % 3)         # a → c
+        along = (to_c * to_c - from_a * from_a + base * base) / (2.0 * base)
+        up = math.sqrt(max(to_c * to_c - along * along, 0.0))
+        ux, uy = (ax - bx) / base, (ay - by) / base
+        vertex = self.mesh.triangles.item(3 * triangle + (entry + 2) % 3)
+        return triangle, entry, vertex, bx + along * ux - up * uy, by + along * uy + up * ux
+
+    def _leave_source(self, triangle, corners, source, line):
+        """Where the line (sx, sy, dx, dy) from the source leaves its first triangle: (the
+        triangles so far, the state of the walk: triangle, exit half-edge's corner k, its 2D
+        end points a right of the line and b left of it). From a vertex the line may leave
+        through another triangle of its fan, found by turning round the vertex."""
+        sx, sy, dx, dy = line
+        slack = 1e-12 * (dx * dx + dy * dy)
+        side = [dx * (y - sy) - dy * (x - sx) for x, y in corners]       # > 0: left of the line
+        bary = source[1:]
+        if np.count_nonzero(bary > 0) == 3:
+            if min(abs(c) for c in side) <= slack:
+                return None
+            exits = [k for k in range(3) if side[k] < 0 < side[(k + 1) % 3]]
+            if not exits:
+                return None
+            k = exits[0]
+            (ax, ay), (bx, by) = corners[k], corners[(k + 1) % 3]
+            return [triangle], (triangle, k, ax, ay, bx, by)
+        j = int(np.argmax(bary))                             # the source vertex's corner
+        walked = [triangle]
+        (ax, ay), (bx, by) = corners[(j + 1) % 3], corners[(j + 2) % 3]
+        side_a, side_b = side[(j + 1) % 3], side[(j + 2) % 3]
+        vertex = self.mesh.triangles.item(3 * triangle + j)
+        for _ in range(int(self.vertex_offsets[vertex + 1] - self.vertex_offsets[vertex])):
+            if min(abs(side_a), abs(side_b)) <= slack:
+                return None                                   # along an edge from the vertex
+            if side_a < 0 < side_b:                           # inside this triangle's corner
+                return walked, (triangle, (j + 1) % 3, ax, ay, bx, by)
+            # a left of the line: turn clockwise across s → a; else counter-clockwise across b → s
+            if side_a > 0:
+                crossed = self._across(3 * triangle + j, sx, sy, ax, ay)
+                if crossed is None:
+                    return None
+                triangle, entry, _, cx, cy = crossed
+                j = (entry + 1) % 3
+                bx, by, ax, ay = ax, ay, cx, cy
+            else:
+                crossed = self._across(3 * triangle + (j + 2) % 3, bx, by, sx, sy)
+                if crossed is None:
+                    return None
+                triangle, entry, _, cx, cy = crossed
+                j = entry
+                ax, ay, bx, by = bx, by, cx, cy
+            walked.append(triangle)
+            side_a, side_b = dx * (ay - sy) - dy * (ax - sx), dx * (by - sy) - dy * (bx - sx)
+        return None
+
+
+def _rolled(values, shift):
+    """Per half-edge values moved `shift` places round each triangle: entry 3 t + k becomes
+    the value of 3 t + (k + shift) % 3 (shift 1: the next half-edge, for a corner the edge
+    opposite it)."""
+    return np.roll(values.reshape(-1, 3), -shift, axis=1).ravel()
+
+
+def _step_back(halves):
+    """For half-edges h ≥ 0, the offset to the previous half-edge of the triangle (whose origin
+    is the corner opposite h): −1, or +2 for the first of a triangle."""
+    return np.where(halves % 3 == 0, 2, -1)
+
+
+def _open_step(step, twin, blocked):
+    """A graph step (see ShortestPaths._graph_path) through triangles not `blocked`: an edge's
+    half-edge or its twin, whichever triangle is open; a diagonal only when both are. None when
+    the step is shut."""
+    half = step if step >= 0 else -1 - step
+    other = twin.item(half)
+    if step < 0:
+        return None if blocked[half // 3] or blocked[other // 3] else step
+    if not blocked[half // 3]:
+        return step
+    return other if other >= 0 and not blocked[other // 3] else None
 
 
 def _run_starts(values):
@@ -852,13 +964,14 @@ def _run_starts(values):
     return np.maximum.accumulate(np.where(change, np.arange(len(values)), 0))
 
 
-def _distance_to_polyline(point, polyline):
-    """Smallest distance from a 2D point to a 2D polyline (k, 2)."""
+def _distances_to_polyline(points, polyline):
+    """Smallest distance from each 2D point (n, 2) to a 2D polyline (k, 2)."""
     a, b = polyline[:-1], polyline[1:]
     edge = b - a
     length2 = np.sum(edge * edge, axis=1)
-    s = np.clip(np.sum((point - a) * edge, axis=1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(a + s[:, None] * edge - point, axis=1)))
+    offset = points[:, None] - a                                          # (n, k − 1, 2)
+    s = np.clip(np.sum(offset * edge, axis=2) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    return np.sqrt(np.min(np.sum((offset - s[:, :, None] * edge) ** 2, axis=2), axis=1))
 
 
 def _crossings(a, b, left, right):

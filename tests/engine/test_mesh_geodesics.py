@@ -147,8 +147,8 @@ def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
 def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
     """On a planar grid, the warm start's walk from one point towards another (its direction from
     any sleeve holding both) gives the triangles that the straight segment between them crosses,
-    in order: found independently by locating dense samples of the segment; and no walk starts
-    from a point on an edge."""
+    in order: found independently by locating dense samples of the segment; its straight path in
+    the walk's own unfolding is the segment; and no walk starts from a point on an edge."""
     vertices, triangles = grid(n=8)
     mesh = MeshSurface(vertices, triangles=triangles)
     shortest = mesh.shortest_paths
@@ -160,8 +160,10 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
         ends, _ = mesh.closest_points(np.concatenate([rng.uniform(0.05, 0.95, size=(2, 2)), np.zeros((2, 1))], axis=1))
         sleeve = shortest.initial_sleeve(ends[0], ends[1])
         corners, _ = shortest.unfold(sleeve)
-        walked = shortest._straight_sleeve(sleeve, corners, ends[0], ends[1])
+        walked, line = shortest._straight_sleeve(sleeve, corners, ends[0], ends[1])
         a, b = mesh.positions(ends)[:, :2]
+        assert line is not None and line[1] == walked and line[0] == pytest.approx(math.dist(a, b), rel=1e-12)
+        assert len(line[4]) == 2 and len(line[3]) == len(walked) - 1
         d = a + np.linspace(0, 1, 4001)[:, None, None] * (b - a) - first          # (samples, T, 2)
         v = (d[..., 0] * e2[:, 1] - d[..., 1] * e2[:, 0]) / det
         w = (e1[:, 0] * d[..., 1] - e1[:, 1] * d[..., 0]) / det
@@ -171,6 +173,54 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
         assert walked == crossed
     edge_point = np.array([0.0, 0.5, 0.5, 0.0])          # on the edge opposite corner 0 of triangle 0
     assert shortest._straight_sleeve([0], shortest.unfold([0])[0], edge_point, ends[1]) is None
+
+
+def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
+    """From a vertex of a planar grid, the walk turns round the vertex's fan to the triangle the
+    segment towards the target leaves through: the path in the walked sleeve is the straight
+    segment, for targets in every direction."""
+    vertices, triangles = grid(n=8)
+    mesh = MeshSurface(vertices, triangles=triangles)
+    shortest = mesh.shortest_paths
+    centre = int(np.argmin(np.linalg.norm(vertices - [0.5, 0.5, 0.0], axis=1)))
+    source = mesh.at_vertices([centre])[0]
+    for angle in np.linspace(0.1, 2 * math.pi, 12, endpoint=False):
+        aim = vertices[centre] + 0.37 * np.array([math.cos(angle), math.sin(angle), 0.0])
+        target = mesh.closest_points([aim])[0][0]
+        sleeve = shortest._nearby_sleeve(source, target)
+        corners, _ = shortest.unfold(sleeve)
+        walked, _ = shortest._straight_sleeve(sleeve, corners, source, target)
+        length, _, _, _, path, _, _ = shortest._locally_shortest(walked, source, target)
+        assert len(path) == 2 and length == pytest.approx(math.dist(vertices[centre], aim), rel=1e-12)
+
+
+def test_the_search_graph_diagonals_are_the_unfolded_distances():
+    """On a plane every diagonal step is the distance between the two far corners where their
+    pair of triangles is convex at the shared edge, and infinite where it is not (a moved vertex
+    makes some pairs non-convex); and a path across the plate is straight."""
+    vertices, triangles = grid(n=6)
+    vertices = vertices.copy()
+    middle = int(np.argmin(np.linalg.norm(vertices - [0.5, 0.5, 0.0], axis=1)))
+    vertices[middle, :2] += [0.13, 0.07]                       # still planar, some pairs now reflex
+    mesh = MeshSurface(vertices, triangles=triangles)
+    shortest = mesh.shortest_paths
+    corners = np.arange(len(mesh.triangles) * 3)
+    flat = mesh.triangles.ravel()
+    far = shortest.diagonal_end
+    interior = far >= 0
+    p, q = mesh.vertices[flat], mesh.vertices[np.where(interior, far, 0)]
+    a = mesh.vertices[flat[3 * (corners // 3) + (corners + 1) % 3]]
+    b = mesh.vertices[flat[3 * (corners // 3) + (corners + 2) % 3]]
+
+    def cross(u, v):
+        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    # convex at the shared edge a b: p and q on either side of it, a and b on either side of p q
+    convex = interior & (cross(b - a, p - a) * cross(b - a, q - a) < 0) & (cross(q - p, a - p) * cross(q - p, b - p) < 0)
+    assert convex.sum() > 10 and (interior & ~convex).sum() > 0
+    assert np.allclose(shortest.diagonal_length[convex], np.linalg.norm(p - q, axis=1)[convex], rtol=1e-12, atol=0)
+    assert np.all(np.isinf(shortest.diagonal_length[~convex]))
+    ends = mesh.at_vertices([0, len(mesh.vertices) - 1])
+    assert shortest.path(*ends).length == pytest.approx(float(np.linalg.norm(np.diff(mesh.positions(ends), axis=0))), rel=1e-12)
 
 
 def test_a_warm_start_sleeve_loses_its_loops():
