@@ -111,7 +111,6 @@ class ShortestPaths:
         vertex_count = len(mesh.vertices)
         order, _ = stable_sort(topo.origin, vertex_count)
         self.vertex_halves = order                       # each vertex's corners, in one block
-        self.vertex_triangles = order // 3
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
         # the search graph: from each corner a step along its edge to the next corner, and one
@@ -173,7 +172,7 @@ class ShortestPaths:
         vertices = np.asarray(vertices, dtype=np.int64)
         low, high = self.vertex_offsets[vertices], self.vertex_offsets[vertices + 1]
         counts = high - low
-        return self.vertex_triangles[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
+        return self.vertex_halves[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())] // 3
 
     def _ends(self, point):
         """The vertices a surface point reaches straight inside its triangle, with their
@@ -256,20 +255,26 @@ class ShortestPaths:
         """Triangles around `vertex` from one triangle to another (inclusive) in one rotational
         direction and the sum of their angles at `vertex`, or (None, that sum so far) where the
         boundary is in the way."""
-        twin, angles = self.topo.twin, self.mesh.corner_angle
+        angles = self.mesh.corner_angle
         start = self._corner(from_triangle, vertex)
         run, corner, angle = [from_triangle], start, angles.item(start)
         while run[-1] != to_triangle:
-            if clockwise:
-                opposite = twin.item(corner)
-                corner = 3 * (opposite // 3) + (opposite + 1) % 3 if opposite >= 0 else -1
-            else:
-                corner = twin.item(3 * (corner // 3) + (corner + 2) % 3)
+            corner = self._turn(corner, clockwise)
             if corner < 0 or corner == start:
                 return None, angle
             run.append(corner // 3)
             angle += angles.item(corner)
         return run, angle
+
+    def _turn(self, corner, clockwise):
+        """The corner at the same vertex in the next triangle round it (counter-clockwise, or
+        clockwise), or −1 at the boundary: `Topology.rotate` and `rotate_back` for one corner,
+        without numpy's per-call cost."""
+        twin = self.topo.twin
+        if not clockwise:
+            return twin.item(3 * (corner // 3) + (corner + 2) % 3)
+        opposite = twin.item(corner)
+        return 3 * (opposite // 3) + (opposite + 1) % 3 if opposite >= 0 else -1
 
     def _fan(self, vertex, from_triangle, to_triangle):
         """The narrower of the two ways around `vertex` between two of its triangles (both hold
@@ -458,8 +463,7 @@ class ShortestPaths:
     def _way_round(self, sleeve, first, last, vertex):
         """The triangles from sleeve[first] to sleeve[last] around `vertex` the other way from
         the sleeve's own run between them, or None if the boundary blocks it."""
-        corner = self._corner(sleeve[first], vertex)
-        forward = self.topo.twin.item(3 * (corner // 3) + (corner + 2) % 3) // 3    # counter-clockwise
+        forward = self._turn(self._corner(sleeve[first], vertex), clockwise=False) // 3
         return self._walk(vertex, sleeve[first], sleeve[last], clockwise=forward == sleeve[first + 1])[0]
 
     @staticmethod
@@ -501,11 +505,9 @@ class ShortestPaths:
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve)
             if walk and walk_first:
-                walk, walked = False, self._straight_sleeve(sleeve, corners, source, target)
-                if walked is not None:
-                    walked, line = walked
-                    if line is not None:
-                        return line                # straight in its sleeve: locally shortest
+                walk, (walked, line) = False, self._walked(sleeve, corners, source, target)
+                if line is not None:
+                    return line                    # straight in its sleeve: locally shortest
             path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
             length = sum(math.dist(a[0], b[0]) for a, b in zip(path[:-1], path[1:]))
             if kept is not None and length >= kept[0] * (1 - 1e-15):
@@ -531,11 +533,9 @@ class ShortestPaths:
             if not changes:
                 return kept
             if walk:
-                walk, walked = False, self._straight_sleeve(sleeve, corners, source, target)
-                if walked is not None:
-                    walked, line = walked
-                    if line is not None and line[0] < length:
-                        return line
+                walk, (walked, line) = False, self._walked(sleeve, corners, source, target, shorter_than=length)
+                if line is not None:
+                    return line
             if walked is not None:
                 # tighten the walked sleeve next; if its path is not shorter, the loop comes back
                 # to this one and reroutes it (with nothing settled)
@@ -848,6 +848,15 @@ class ShortestPaths:
             else:
                 k, ax, ay = (entry + 2) % 3, cx, cy           # out across c → b
         return None
+
+    def _walked(self, sleeve, corners, source, target, shorter_than=math.inf):
+        """`_straight_sleeve` as (walked triangles or None, its straight path or None), the path
+        kept only when shorter than `shorter_than`."""
+        walked = self._straight_sleeve(sleeve, corners, source, target)
+        if walked is None:
+            return None, None
+        triangles, line = walked
+        return triangles, line if line is not None and line[0] < shorter_than else None
 
     def _straight_line(self, sleeve, placed, portals, source, target):
         """The straight path from `source` to `target` through a walked sleeve (its 2D corners
