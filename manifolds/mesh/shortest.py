@@ -113,10 +113,14 @@ class ShortestPaths:
         self.vertex_halves = order                       # each vertex's corners, in one block
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
-        # the search graph: from each corner a step along its edge to the next corner, and one
-        # across the diagonal of the pair of triangles beyond the opposite edge; a boundary
-        # edge is also walked backwards from its end
-        beyond = _rolled(topo.twin, 1)                   # the twin of the edge opposite each corner
+        # the search graph, laid out like vertex_halves: from each corner a step along its edge
+        # to the next corner, and one across the diagonal of the pair of triangles beyond the
+        # opposite edge; a boundary edge is also walked backwards from its end. By vertex, so
+        # that the search reads a vertex's steps as slices: fancy indexing lets go of the
+        # interpreter lock and takes it back at every vertex, and another thread waiting for
+        # it (Blender's main thread) can lose that race for a whole search
+        beyond = _rolled(topo.twin, 1)[order]            # the twin of the edge opposite each corner
+        self.edge_end = topo.target[order]
         self.diagonal_end = np.where(beyond >= 0, mesh.triangles.ravel()[beyond + _step_back(beyond)], -1)
         open_halves = np.flatnonzero(topo.twin < 0)
         self._boundary_in = {}
@@ -125,9 +129,10 @@ class ShortestPaths:
         self._measure_graph()
 
     def _measure_graph(self):
-        """The length of each corner's diagonal step on this surface, in the two triangles
-        unfolded, or infinity where they are not convex at the edge between them (the straight
-        line between their far corners would leave them) or at the boundary.
+        """The lengths of the search graph's steps on this surface, by vertex like the graph:
+        each corner's edge, and its diagonal in the two triangles unfolded, or infinity where
+        they are not convex at the edge between them (the straight line between their far
+        corners would leave them) or at the boundary.
 
         For half-edge u → v of a triangle u v p, p sits at (x, y) from u along u → v, y > 0;
         the twin's far corner q sits at (|uv| − x', −y') with the twin's own (x', y')."""
@@ -155,7 +160,8 @@ class ShortestPaths:
         height *= height
         qx += height
         across = np.where(convex, np.sqrt(qx), np.inf)                   # per half-edge
-        self.diagonal_length = _rolled(across, 1)                        # per corner
+        order = self.vertex_halves
+        self.edge_step, self.diagonal_step = edge[order], _rolled(across, 1)[order]
 
     def on(self, mesh):
         """These queries on another surface of the same connectivity (moved vertices): the graph
@@ -163,7 +169,7 @@ class ShortestPaths:
         sculpt stroke whose remembered paths all stay needs none)."""
         other = object.__new__(ShortestPaths)
         other.__dict__.update(self.__dict__)
-        other.mesh, other.diagonal_length = mesh, None
+        other.mesh, other.edge_step, other.diagonal_step = mesh, None, None
         return other
 
     # -- the first sleeve ------------------------------------------------------------------------
@@ -196,10 +202,10 @@ class ShortestPaths:
         to the surface's, so the sleeve starts round the right side of bumps more often."""
         mesh, twin, origin = self.mesh, self.topo.twin, self.topo.origin
         vertices, offsets, halves = mesh.vertices, self.vertex_offsets, self.vertex_halves
-        if self.diagonal_length is None:
+        if self.edge_step is None:
             self._measure_graph()
-        target_of, diagonal_end, lengths, diagonal_length = \
-            self.topo.target, self.diagonal_end, mesh.edge_length, self.diagonal_length
+        edge_end, diagonal_end, edge_step, diagonal_step = \
+            self.edge_end, self.diagonal_end, self.edge_step, self.diagonal_step
         incoming = self._boundary_in
         tx, ty, tz = mesh.positions(target).tolist()
         start, finish = self._ends(source), self._ends(target)
@@ -222,16 +228,15 @@ class ShortestPaths:
             if reached > cost[vertex]:
                 continue                                   # a stale entry
             low, high = offsets.item(vertex), offsets.item(vertex + 1)
-            corners = halves[low:high]
-            out = corners.tolist()
+            out = halves[low:high].tolist()
             steps = out + [-1 - 3 * (h // 3) - (h + 1) % 3 for h in out]      # edges, then diagonals
-            near = target_of[corners].tolist() + diagonal_end[corners].tolist()
-            step_lengths = lengths[corners].tolist() + diagonal_length[corners].tolist()
+            near = edge_end[low:high].tolist() + diagonal_end[low:high].tolist()
+            step_lengths = edge_step[low:high].tolist() + diagonal_step[low:high].tolist()
             for half in incoming.get(vertex, ()):
                 steps.append(half)
                 near.append(origin.item(half))
-                step_lengths.append(lengths.item(half))
-            for end, step, length, (x, y, z) in zip(near, steps, step_lengths, vertices[near].tolist()):
+                step_lengths.append(mesh.edge_length.item(half))
+            for end, step, length in zip(near, steps, step_lengths):
                 through = reached + length
                 if through >= cost.get(end, math.inf):
                     continue
@@ -242,7 +247,8 @@ class ShortestPaths:
                 cost[end], parent[end], via[end] = through, vertex, step
                 if end in finish and through + finish[end] < upper:
                     upper, answer = through + finish[end], end
-                push(heap, (through + math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2), through, end))
+                x, y, z = vertices.item(3 * end) - tx, vertices.item(3 * end + 1) - ty, vertices.item(3 * end + 2) - tz
+                push(heap, (through + math.sqrt(x * x + y * y + z * z), through, end))
         if answer < 0:
             raise ManifoldError("geodesic: the two points lie on different connected components")
         nodes, crossings = [answer], []
