@@ -792,7 +792,7 @@ class ShortestPaths:
         """Whether two surface points are one position (to 1e-12 of the mesh's size)."""
         return self.mesh._gap(p, q) <= 1e-12 * self.mesh.scale
 
-    def _straight_sleeve(self, sleeve, corners, source, target):
+    def _straight_sleeve(self, sleeve, corners, source, target, retries=2):
         """The triangles that the straight line from `source` towards `target` crosses, when it
         reaches the target: the sleeve of a path with no bends, found in one walk rather than by
         rerouting round one vertex at a time. The line's direction is read off `sleeve` unfolded
@@ -803,7 +803,10 @@ class ShortestPaths:
         Returns (the triangles, the straight path), the second a result of `_locally_shortest`
         when both ends lie inside triangles and the segment between them, in the walk's own
         unfolding, passes every edge it crosses strictly inside (else None): the path in that
-        sleeve is then straight, with no funnel to run."""
+        sleeve is then straight, with no funnel to run. A walk that reaches the target's
+        triangle but whose segment misses a crossed edge (its direction came from a nearby
+        sleeve) walks again, up to `retries` times, along the direction in its own unfolding:
+        shooting, which settles in one or two walks where the path is straight."""
         inside_source, inside_target = np.count_nonzero(source[1:] > 0), np.count_nonzero(target[1:] > 0)
         if 2 in (inside_source, inside_target):
             return None
@@ -827,8 +830,11 @@ class ShortestPaths:
         slack, beyond = 1e-12 * reach2, 1.5 * reach2
         for _ in range(4 * len(sleeve) + 16):
             if triangle == goal:
-                line = None if placed is None or inside_target != 3 else \
-                    self._straight_line(walked, placed, portals, source, target)
+                if placed is None or inside_target != 3:
+                    return walked, None
+                line = self._straight_line(walked, placed, portals, source, target)
+                if line is None and retries:
+                    return self._straight_sleeve(walked, np.array(placed).reshape(-1, 3, 2), source, target, retries - 1)
                 return walked, line
             half = 3 * triangle + k
             crossed = self._across(half, ax, ay, bx, by)

@@ -175,6 +175,31 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
     assert shortest._straight_sleeve([0], shortest.unfold([0])[0], edge_point, ends[1]) is None
 
 
+def test_a_walk_aimed_slightly_off_walks_again_along_its_own_unfolding():
+    """Aimed past the target (its direction read off corners moved a little, as a nearby sleeve
+    gives), the walk can still reach the target's triangle through other triangles than the
+    segment crosses; walked again along the direction in its own unfolding, it finds the
+    straight segment."""
+    vertices, triangles = grid(n=8)
+    mesh = MeshSurface(vertices, triangles=triangles)
+    shortest = mesh.shortest_paths
+    ends, _ = mesh.closest_points([[0.12, 0.21, 0.0], [0.83, 0.67, 0.0]])
+    exact = math.dist(*mesh.positions(ends)[:, :2])
+    sleeve = shortest.initial_sleeve(ends[0], ends[1])
+    corners, _ = shortest.unfold(sleeve)
+    missed = 0
+    for shift in np.linspace(-0.04, 0.04, 17):
+        aimed = corners.copy()
+        aimed[-1] += shift * np.array([-0.6, 0.8])                # across the segment
+        first = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1], retries=0)
+        if first is None or first[1] is not None:
+            continue
+        missed += 1
+        walked, line = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1])
+        assert line is not None and line[0] == pytest.approx(exact, rel=1e-12) and len(line[4]) == 2
+    assert missed >= 2
+
+
 def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
     """From a vertex of a planar grid, the walk turns round the vertex's fan to the triangle the
     segment towards the target leaves through: the path in the walked sleeve is the straight
