@@ -21,6 +21,8 @@ from ..errors import ManifoldError
 from .topology import stable_sort
 
 #: Angles (radians) within this of π count as π when deciding whether a bend is locally shortest.
+#: How many triangles a walk that ran past its target may pass beside it and be walked again.
+REJOIN_REACH = 8
 ANGLE_SLACK = 1e-9
 
 
@@ -329,9 +331,10 @@ class ShortestPaths:
                 sleeve.append(across)
         return _without_backtracking(sleeve)
 
-    def _nearby_sleeve(self, source, target, reach=64):
+    def _nearby_sleeve(self, source, target, reach=64, search=True):
         """A sleeve between nearby points: the fewest triangles across edges (breadth first,
-        at most `reach` deep), or the graph search's sleeve when they are farther apart."""
+        at most `reach` deep), or when they are farther apart the graph search's sleeve (None
+        without `search`)."""
         start, goal = int(source[0]), int(target[0])
         if start == goal:
             return [start]
@@ -358,7 +361,7 @@ class ShortestPaths:
             frontier = following
             if not frontier:
                 break
-        return self.initial_sleeve(source, target)
+        return self.initial_sleeve(source, target) if search else None
 
     # -- unfolding and the funnel ----------------------------------------------------------------
     def _shared_half_edges(self, sleeve):
@@ -806,7 +809,9 @@ class ShortestPaths:
         sleeve is then straight, with no funnel to run. A walk that reaches the target's
         triangle but whose segment misses a crossed edge (its direction came from a nearby
         sleeve) walks again, up to `retries` times, along the direction in its own unfolding:
-        shooting, which settles in one or two walks where the path is straight."""
+        shooting, which settles in one or two walks where the path is straight. One that runs
+        past the target beside it (or into the boundary beyond it) walks again from its own
+        triangles joined to the target (`_rejoined`)."""
         inside_source, inside_target = np.count_nonzero(source[1:] > 0), np.count_nonzero(target[1:] > 0)
         if 2 in (inside_source, inside_target):
             return None
@@ -820,46 +825,80 @@ class ShortestPaths:
         if start is None:
             return None
         walked, (triangle, k, ax, ay, bx, by) = start
-        # the walk's own unfolding (2D corners in mesh corner order, flat), kept while it starts
-        # inside its first triangle
-        placed = corners[0].ravel().tolist() if inside_source == 3 else None
-        portals = []
-        vertex_of = self.mesh.triangles
+        # the walk's own unfolding, kept while it starts inside its first triangle: per crossing
+        # the twin's corner index and the 2D points of its edge's ends and its third corner
+        placed = inside_source == 3
+        crossings = []
         goal = int(target[0])
-        goal_vertex = int(vertex_of[goal, int(np.argmax(target[1:]))]) if inside_target == 1 else -1
-        slack, beyond = 1e-12 * reach2, 1.5 * reach2
+        goal_vertex = int(self.mesh.triangles[goal, int(np.argmax(target[1:]))]) if inside_target == 1 else -1
+        slack, beyond, passed = 1e-12 * reach2, 1.5 * reach2, None
         for _ in range(4 * len(sleeve) + 16):
             if triangle == goal:
-                if placed is None or inside_target != 3:
+                if not placed or inside_target != 3:
                     return walked, None
-                line = self._straight_line(walked, placed, portals, source, target)
+                unfolded, portals, ends = self._walk_unfolding(walked, corners[0], crossings)
+                line = self._straight_line(walked, unfolded, portals, ends, source, target)
                 if line is None and retries:
-                    return self._straight_sleeve(walked, np.array(placed).reshape(-1, 3, 2), source, target, retries - 1)
+                    return self._straight_sleeve(walked, unfolded, source, target, retries - 1)
                 return walked, line
-            half = 3 * triangle + k
-            crossed = self._across(half, ax, ay, bx, by)
-            if crossed is None:
-                return None
-            if placed is not None:
-                portals.append((vertex_of.item(3 * triangle + (k + 1) % 3), vertex_of.item(half), (bx, by), (ax, ay)))
+            crossed = self._across(3 * triangle + k, ax, ay, bx, by)
+            if crossed is None:                               # the boundary, maybe past the target
+                return self._rejoined(walked, passed, source, target, retries if placed else 0)
             triangle, entry, vertex, cx, cy = crossed
             walked.append(triangle)
-            if placed is not None:
-                row = [0.0] * 6
-                row[2 * entry:2 * entry + 2] = bx, by
-                row[2 * ((entry + 1) % 3):2 * ((entry + 1) % 3) + 2] = ax, ay
-                row[2 * ((entry + 2) % 3):2 * ((entry + 2) % 3) + 2] = cx, cy
-                placed.extend(row)
+            crossings.extend((entry, bx, by, ax, ay, cx, cy))
             if vertex == goal_vertex:                      # at the target: round it to its triangle
                 return walked + self._fan(vertex, triangle, goal)[1:], None
-            turn = dx * (cy - sy) - dy * (cx - sx)
-            if triangle != goal and (abs(turn) <= slack or (cx - sx) * dx + (cy - sy) * dy > beyond):
-                return None                                   # through a vertex, or past the target
+            turn, ahead = dx * (cy - sy) - dy * (cx - sx), (cx - sx) * dx + (cy - sy) * dy
+            if passed is None and ahead > reach2:
+                passed = len(walked)                          # as far as the target
+            if triangle != goal and abs(turn) <= slack:
+                return None                                   # through a vertex
+            if triangle != goal and ahead > beyond:
+                return self._rejoined(walked, passed, source, target, retries if placed else 0)
             if turn > 0:
                 k, bx, by = (entry + 1) % 3, cx, cy           # out across a → c
             else:
                 k, ax, ay = (entry + 2) % 3, cx, cy           # out across c → b
         return None
+
+    def _walk_unfolding(self, walked, first, crossings):
+        """A walk's sleeve unfolded from what it recorded: 2D corners (n, 3, 2) in mesh corner
+        order, the portals as `unfold` gives them, and their end points (n − 1, 2, 2), left then
+        right. `first` is the first triangle's corners; per crossing, `crossings` holds the
+        entered triangle's corner index of the edge's twin and the 2D points b, a of that edge
+        (b left of the line) and the triangle's third corner c, flat."""
+        steps = np.array(crossings).reshape(-1, 7)
+        entry = steps[:, 0].astype(np.int64)
+        points = steps[:, 1:].reshape(-1, 3, 2)                  # b, a, c at corners entry, +1, +2
+        corners = np.empty((len(walked), 3, 2))
+        corners[0] = first
+        corners[np.arange(1, len(walked))[:, None], (entry[:, None] + np.arange(3)) % 3] = points
+        halves = 3 * np.asarray(walked[1:], dtype=np.int64)
+        triangles = self.mesh.triangles.ravel()
+        left_vertex, right_vertex = triangles[halves + entry], triangles[halves + (entry + 1) % 3]
+        ends = points[:, :2]
+        left, right = ends[:, 0].tolist(), ends[:, 1].tolist()
+        portals = list(zip(left_vertex.tolist(), right_vertex.tolist(), map(tuple, left), map(tuple, right)))
+        return corners, portals, ends
+
+    def _rejoined(self, walked, passed, source, target, retries):
+        """For a walk that ran past the target beside it (`passed`: how many of its triangles
+        reach the target's distance, or None if it did not get that far), `_straight_sleeve`
+        again, with `retries` − 1, from those triangles joined to the target by the fewest
+        triangles: a sleeve along the line that missed, so unfolded it aims much closer (the
+        missing turn came from the curvature between the first sleeve and the line). None when
+        no retries are left, or the walk passed the target more than a few triangles away: its
+        line went elsewhere, round another side of something."""
+        if passed is None or not retries:
+            return None
+        walked = walked[:passed]
+        last = [walked[-1], 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0]
+        rest = self._nearby_sleeve(last, target, reach=REJOIN_REACH, search=False)
+        if rest is None:
+            return None
+        joined = _without_loops(walked + rest[1:])
+        return self._straight_sleeve(joined, self.unfold(joined)[0], source, target, retries - 1)
 
     def _walked(self, sleeve, corners, source, target, shorter_than=math.inf):
         """`_straight_sleeve` as (walked triangles or None, its straight path or None), the path
@@ -870,15 +909,14 @@ class ShortestPaths:
         triangles, line = walked
         return triangles, line if line is not None and line[0] < shorter_than else None
 
-    def _straight_line(self, sleeve, placed, portals, source, target):
-        """The straight path from `source` to `target` through a walked sleeve (its 2D corners
-        `placed` and `portals`), as `_locally_shortest` returns it, or None when the segment does
-        not pass strictly inside every portal."""
-        corners = np.array(placed).reshape(-1, 3, 2)
+    def _straight_line(self, sleeve, corners, portals, ends, source, target):
+        """The straight path from `source` to `target` through a walked sleeve (its 2D corners,
+        portals and their end points, see `_walk_unfolding`), as `_locally_shortest` returns
+        it, or None when the segment does not pass strictly inside every portal."""
         start, end = source[1:] @ corners[0], target[1:] @ corners[-1]
         if len(portals):
             direction = end - start
-            ends = np.array([left + right for _, _, left, right in portals]).reshape(-1, 2, 2) - start
+            ends = ends - start
             side = direction[0] * ends[:, :, 1] - direction[1] * ends[:, :, 0]
             slack = 1e-12 * float(direction @ direction)
             if not (np.all(side[:, 0] > slack) and np.all(side[:, 1] < -slack)):

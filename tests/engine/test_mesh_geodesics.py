@@ -175,29 +175,33 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
     assert shortest._straight_sleeve([0], shortest.unfold([0])[0], edge_point, ends[1]) is None
 
 
-def test_a_walk_aimed_slightly_off_walks_again_along_its_own_unfolding():
+def test_a_walk_aimed_off_walks_again_along_its_own_unfolding():
     """Aimed past the target (its direction read off corners moved a little, as a nearby sleeve
-    gives), the walk can still reach the target's triangle through other triangles than the
-    segment crosses; walked again along the direction in its own unfolding, it finds the
-    straight segment."""
-    vertices, triangles = grid(n=8)
+    gives), the walk reaches the target's triangle through other triangles than the segment
+    crosses, or runs past the target beside it; walked again along the direction in its own
+    unfolding (joined to the target in the second case), it finds the straight segment. A walk
+    that passes the target farther away than a few triangles gives up."""
+    vertices, triangles = grid(n=16)
     mesh = MeshSurface(vertices, triangles=triangles)
     shortest = mesh.shortest_paths
     ends, _ = mesh.closest_points([[0.12, 0.21, 0.0], [0.83, 0.67, 0.0]])
     exact = math.dist(*mesh.positions(ends)[:, :2])
     sleeve = shortest.initial_sleeve(ends[0], ends[1])
     corners, _ = shortest.unfold(sleeve)
-    missed = 0
-    for shift in np.linspace(-0.04, 0.04, 17):
+    outcomes = []
+    for shift in np.linspace(-0.3, 0.3, 61):
         aimed = corners.copy()
         aimed[-1] += shift * np.array([-0.6, 0.8])                # across the segment
         first = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1], retries=0)
-        if first is None or first[1] is not None:
-            continue
-        missed += 1
-        walked, line = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1])
-        assert line is not None and line[0] == pytest.approx(exact, rel=1e-12) and len(line[4]) == 2
-    assert missed >= 2
+        if first is not None and first[1] is not None:
+            continue                                               # straight at once
+        walked = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1])
+        outcomes.append(("past" if first is None else "edge", walked is not None and walked[1] is not None))
+        if outcomes[-1][1]:
+            line = walked[1]
+            assert line[0] == pytest.approx(exact, rel=1e-12) and len(line[4]) == 2
+    assert outcomes.count(("edge", True)) >= 2 and outcomes.count(("past", True)) >= 2
+    assert ("edge", False) not in outcomes and ("past", False) in outcomes       # too far beside
 
 
 def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
