@@ -553,9 +553,10 @@ class ShortestPaths:
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
-    def _other_classes(self, best):
+    def _other_classes(self, best, tightened):
         """Try passing vertices beside the path on their other side: a second geodesic there may
-        be shorter. Keeps the shortest found.
+        be shorter. Keeps the shortest found. `tightened` is the trials' memory of stretches
+        (see `_trial`), shared by the routes of one search.
 
         Unfolded around a vertex w of angle defect δ = 2π − Θ(w), the other way round w reaches
         the end point turned by δ about w. That moves the straight line from the start, where it
@@ -592,13 +593,13 @@ class ShortestPaths:
                 # past a cone vertex the other geodesic must stay clear of it; past a saddle it
                 # may run through it
                 cone = defect > ANGLE_SLACK
-                result = self._trial(best, view, bends, indices[0], indices[-1], way, avoid=vertex if cone else -1)
+                result = self._trial(best, view, bends, indices[0], indices[-1], way, vertex if cone else -1, tightened)
                 if result is not None and result[0] < length * (1 - 1e-12):
                     best, improved = result, True
                     break
         return best
 
-    def _trial(self, best, view, bends, first, last, way, avoid):
+    def _trial(self, best, view, bends, first, last, way, avoid, tightened):
         """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
         replaced by `way`, or None if that path comes to touch `avoid` or is not shorter.
 
@@ -608,7 +609,11 @@ class ShortestPaths:
         rerouted path is the old one with that stretch replaced: it is tightened whole only
         when that is shorter. Otherwise the stretch widens to twice as many bends. A stretch
         that comes to touch `avoid` is taken as the whole path's answer (in tests on rough
-        spheres every such decision matched the whole path's)."""
+        spheres every such decision matched the whole path's).
+
+        `tightened` keeps the stretches' results by their triangles and pinned ends: after a
+        trial shortens the path, the scan starts again, and a vertex whose stretch did not change
+        is decided from the same tightened stretch without tightening it again."""
         length, sleeve, _, _, path, source, target = best
         reach = 2
         while True:
@@ -617,8 +622,12 @@ class ShortestPaths:
                 break
             start, end, window_source, window_target, keep_head, keep_tail, old_length = window
             stretch = sleeve[start:end + 1]
-            piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
-                                           window_source, window_target, avoid)
+            key = (tuple(stretch), first - start, last - start, tuple(way), window_source.tobytes(),
+                   window_target.tobytes(), avoid)
+            if key not in tightened:
+                tightened[key] = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
+                                                        window_source, window_target, avoid)
+            piece = tightened[key]
             if piece is None:
                 return None
             if self._keeps_ends(piece, stretch, keep_head, keep_tail):
@@ -710,12 +719,12 @@ class ShortestPaths:
         """The shortest path found from scratch: of the routes' locally shortest paths
         (`_routes`), each distinct one is tried past nearby vertices on their other side
         (`_other_classes`), and the shortest result is kept."""
-        best, tried = None, []
+        best, tried, tightened = None, [], {}
         for route in self._routes(source, target):
             if route[1] in tried:
                 continue                                   # the same sleeve as a route before
             tried.append(route[1])
-            route = self._other_classes(route)
+            route = self._other_classes(route, tightened)
             if best is None or route[0] < best[0] * (1 - 1e-12):
                 best = route
         return best

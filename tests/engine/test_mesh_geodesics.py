@@ -266,15 +266,22 @@ def test_a_warm_start_sleeve_loses_its_loops():
 def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     """Trying a vertex's other side first on a stretch of the path pinned at bends two away
     accepts and rejects exactly as tightening the whole rerouted path does (and keeps the same
-    length), on a rough sphere whose paths bend at many saddles."""
+    length), on a rough sphere whose paths bend at many saddles; and a trial that takes its
+    stretch from the memory of stretches tightened before decides as one that tightens it
+    afresh."""
     from meshes import icosphere
     vertices, faces = icosphere(4)
     mesh = MeshSurface(noisy(vertices, 0.02), faces)
     paths = ShortestPaths(mesh)
-    on_stretch, decisions = ShortestPaths._trial, []
+    on_stretch, decisions, remembered = ShortestPaths._trial, [], []
 
-    def both(self, best, view, bends, first, last, way, avoid):
-        quick = on_stretch(self, best, view, bends, first, last, way, avoid)
+    def both(self, best, view, bends, first, last, way, avoid, tightened):
+        known = len(tightened)
+        quick = on_stretch(self, best, view, bends, first, last, way, avoid, tightened)
+        if len(tightened) == known:                   # decided from remembered stretches only
+            fresh = on_stretch(self, best, view, bends, first, last, way, avoid, {})
+            remembered.append((quick is None and fresh is None) or (quick is not None and fresh is not None
+                                                                    and quick[0] == fresh[0] and quick[1] == fresh[1]))
         whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6], avoid)
         shorter = whole is not None and whole[0] < best[0] * (1 - 1e-12)
         decisions.append((self._window(best[1], view, bends, best[4], first, last, best[5], best[6], 2) is not None,
@@ -290,6 +297,7 @@ def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     windowed = [d for d in decisions if d[0]]
     assert len(windowed) > 200 and any(d[2] for d in decisions)
     assert all(quick == whole for _, quick, whole in decisions)
+    assert len(remembered) > 50 and all(remembered)
 
 
 pygeodesic = pytest.importorskip("pygeodesic.geodesic")
