@@ -611,9 +611,10 @@ class ShortestPaths:
         that comes to touch `avoid` is taken as the whole path's answer (in tests on rough
         spheres every such decision matched the whole path's).
 
-        `tightened` keeps the stretches' results by their triangles and pinned ends: after a
-        trial shortens the path, the scan starts again, and a vertex whose stretch did not change
-        is decided from the same tightened stretch without tightening it again."""
+        `tightened` keeps the stretches' results (length, sleeve, path) by their triangles and
+        pinned ends: after a trial shortens the path, the scan starts again, and a vertex whose
+        stretch did not change is decided from the same tightened stretch without tightening it
+        again."""
         length, sleeve, _, _, path, source, target = best
         reach = 2
         while True:
@@ -625,8 +626,9 @@ class ShortestPaths:
             key = (tuple(stretch), first - start, last - start, tuple(way), window_source.tobytes(),
                    window_target.tobytes(), avoid)
             if key not in tightened:
-                tightened[key] = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
-                                                        window_source, window_target, avoid)
+                piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
+                                               window_source, window_target, avoid)
+                tightened[key] = None if piece is None else (piece[0], piece[1], piece[4])   # length, sleeve, path
             piece = tightened[key]
             if piece is None:
                 return None
@@ -639,10 +641,10 @@ class ShortestPaths:
 
     @staticmethod
     def _keeps_ends(piece, window, keep_head, keep_tail):
-        """Whether the tightened window `piece` still bends first and last at the window's kept
-        bends, reached through the same triangles: each is (vertex, how many of the window's
-        triangles lead to it from the window's near end)."""
-        sleeve, path = piece[1], piece[4]
+        """Whether the tightened window `piece` (its length, sleeve and path) still bends first
+        and last at the window's kept bends, reached through the same triangles: each is
+        (vertex, how many of the window's triangles lead to it from the window's near end)."""
+        _, sleeve, path = piece
         if len(path) < 3:
             return False
         if keep_head is not None:
