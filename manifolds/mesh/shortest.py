@@ -826,41 +826,43 @@ class ShortestPaths:
         inside_source, inside_target = np.count_nonzero(source[1:] > 0), np.count_nonzero(target[1:] > 0)
         if 2 in (inside_source, inside_target):
             return None
-        sx, sy = source[1:] @ corners[0]
-        tx, ty = target[1:] @ corners[-1]
-        dx, dy = tx - sx, ty - sy
-        reach2 = dx * dx + dy * dy
+        # 2D points as complex numbers: the line from s along d, in the sleeve's unfolding
+        start = complex(*(source[1:] @ corners[0]).tolist())
+        line = complex(*(target[1:] @ corners[-1]).tolist()) - start
+        reach2 = line.real * line.real + line.imag * line.imag
         if reach2 == 0.0:
             return None
-        start = self._leave_source(int(sleeve[0]), corners[0].tolist(), source, (sx, sy, dx, dy))
-        if start is None:
+        left = self._leave_source(int(sleeve[0]), corners[0], source, start, line)
+        if left is None:
             return None
-        walked, (triangle, k, ax, ay, bx, by) = start
+        walked, (triangle, k, a, b) = left
         # the walk's own unfolding, kept while it starts inside its first triangle: per crossing
         # the twin's corner index and the 2D points of its edge's ends and its third corner
         placed = inside_source == 3
         crossings = []
         goal = int(target[0])
         goal_vertex = int(self.mesh.triangles[goal, int(np.argmax(target[1:]))]) if inside_target == 1 else -1
+        vertex_at, back = self.mesh.triangles.item, line.conjugate()
         slack, beyond, passed = 1e-12 * reach2, 1.5 * reach2, None
         for _ in range(4 * len(sleeve) + 16):
             if triangle == goal:
                 if not placed or inside_target != 3:
                     return walked, None
                 unfolded, portals, ends = self._walk_unfolding(walked, corners[0], crossings)
-                line = self._straight_line(walked, unfolded, portals, ends, source, target)
-                if line is None and retries:
+                straight = self._straight_line(walked, unfolded, portals, ends, source, target)
+                if straight is None and retries:
                     return self._straight_sleeve(walked, unfolded, source, target, retries - 1)
-                return walked, line
-            crossed = self._across(3 * triangle + k, ax, ay, bx, by)
+                return walked, straight
+            crossed = self._across(3 * triangle + k, a, b)
             if crossed is None:                               # the boundary, maybe past the target
                 return self._rejoined(walked, passed, source, target, retries if placed else 0)
-            triangle, entry, vertex, cx, cy = crossed
+            triangle, entry, c = crossed
             walked.append(triangle)
-            crossings.extend((entry, bx, by, ax, ay, cx, cy))
-            if vertex == goal_vertex:                      # at the target: round it to its triangle
-                return walked + self._fan(vertex, triangle, goal)[1:], None
-            turn, ahead = dx * (cy - sy) - dy * (cx - sx), (cx - sx) * dx + (cy - sy) * dy
+            crossings.extend((entry, b, a, c))
+            if goal_vertex >= 0 and vertex_at(3 * triangle + (entry + 2) % 3) == goal_vertex:
+                return walked + self._fan(goal_vertex, triangle, goal)[1:], None   # round it to its triangle
+            seen = back * (c - start)                         # along the line, and to its left, times |d|
+            turn, ahead = seen.imag, seen.real
             if passed is None and ahead > reach2:
                 passed = len(walked)                          # as far as the target
             if triangle != goal and abs(turn) <= slack:
@@ -868,9 +870,9 @@ class ShortestPaths:
             if triangle != goal and ahead > beyond:
                 return self._rejoined(walked, passed, source, target, retries if placed else 0)
             if turn > 0:
-                k, bx, by = (entry + 1) % 3, cx, cy           # out across a → c
+                k, b = (entry + 1) % 3, c                     # out across a → c
             else:
-                k, ax, ay = (entry + 2) % 3, cx, cy           # out across c → b
+                k, a = (entry + 2) % 3, c                     # out across c → b
         return None
 
     def _walk_unfolding(self, walked, first, crossings):
@@ -878,10 +880,10 @@ class ShortestPaths:
         order, the portals as `unfold` gives them, and their end points (n − 1, 2, 2), left then
         right. `first` is the first triangle's corners; per crossing, `crossings` holds the
         entered triangle's corner index of the edge's twin and the 2D points b, a of that edge
-        (b left of the line) and the triangle's third corner c, flat."""
-        steps = np.array(crossings).reshape(-1, 7)
-        entry = steps[:, 0].astype(np.int64)
-        points = steps[:, 1:].reshape(-1, 3, 2)                  # b, a, c at corners entry, +1, +2
+        (b left of the line) and the triangle's third corner c, flat (points as complex numbers)."""
+        steps = np.array(crossings, dtype=np.complex128).reshape(-1, 4)
+        entry = steps[:, 0].real.astype(np.int64)
+        points = np.ascontiguousarray(steps[:, 1:]).view(np.float64).reshape(-1, 3, 2)   # b, a, c at entry, +1, +2
         corners = np.empty((len(walked), 3, 2))
         corners[0] = first
         corners[np.arange(1, len(walked))[:, None], (entry[:, None] + np.arange(3)) % 3] = points
@@ -935,33 +937,33 @@ class ShortestPaths:
         path = [(start, -1, -1), (end, -1, len(portals))]
         return math.dist(start, end), sleeve, corners, portals, path, source, target
 
-    def _across(self, half, ax, ay, bx, by):
-        """Cross half-edge `half`, placed in 2D from a = (ax, ay) to b = (bx, by), into its twin's
-        triangle: (that triangle, the twin's corner index, the third corner's vertex and 2D
-        position, left of b → a, placed from the neighbour's edge lengths), or None at the
-        boundary or a zero-length edge."""
+    def _across(self, half, a, b):
+        """Cross half-edge `half`, placed in 2D from a to b (complex numbers), into its twin's
+        triangle: (that triangle, the twin's corner index, the 2D position of the third corner,
+        left of b → a, placed from the neighbour's edge lengths), or None at the boundary or a
+        zero-length edge."""
         other = self.topo.twin.item(half)
-        lengths = self.mesh.edge_length
-        base = lengths.item(half)
+        length_at = self.mesh.edge_length.item
+        base = length_at(half)
         if other < 0 or base == 0.0:
             return None
         triangle, entry = divmod(other, 3)
-        to_c = lengths.item(3 * triangle + (entry + 2) % 3)           # c → b
-        from_a = lengths.item(3 * triangle + (entry + 1) % 3)         # a → c
+        to_c = length_at(3 * triangle + (entry + 2) % 3)              # c → b
+        from_a = length_at(3 * triangle + (entry + 1) % 3)            # a → c
         along = (to_c * to_c - from_a * from_a + base * base) / (2.0 * base)
         up = math.sqrt(max(to_c * to_c - along * along, 0.0))
-        ux, uy = (ax - bx) / base, (ay - by) / base
-        vertex = self.mesh.triangles.item(3 * triangle + (entry + 2) % 3)
-        return triangle, entry, vertex, bx + along * ux - up * uy, by + along * uy + up * ux
+        return triangle, entry, b + (a - b) * complex(along, up) / base
 
-    def _leave_source(self, triangle, corners, source, line):
-        """Where the line (sx, sy, dx, dy) from the source leaves its first triangle: (the
-        triangles so far, the state of the walk: triangle, exit half-edge's corner k, its 2D
-        end points a right of the line and b left of it). From a vertex the line may leave
-        through another triangle of its fan, found by turning round the vertex."""
-        sx, sy, dx, dy = line
-        slack = 1e-12 * (dx * dx + dy * dy)
-        side = [dx * (y - sy) - dy * (x - sx) for x, y in corners]       # > 0: left of the line
+    def _leave_source(self, triangle, corners, source, start, line):
+        """Where the line from the source (2D, complex: from `start` along `line`) leaves its
+        first triangle (2D `corners`): (the triangles so far, the state of the walk: triangle,
+        exit half-edge's corner k, its 2D end points a right of the line and b left of it).
+        From a vertex the line may leave through another triangle of its fan, found by turning
+        round the vertex."""
+        back = line.conjugate()
+        slack = 1e-12 * (line.real * line.real + line.imag * line.imag)
+        points = [complex(x, y) for x, y in corners.tolist()]
+        side = [(back * (p - start)).imag for p in points]               # > 0: left of the line
         bary = source[1:]
         if np.count_nonzero(bary > 0) == 3:
             if min(abs(c) for c in side) <= slack:
@@ -970,35 +972,34 @@ class ShortestPaths:
             if not exits:
                 return None
             k = exits[0]
-            (ax, ay), (bx, by) = corners[k], corners[(k + 1) % 3]
-            return [triangle], (triangle, k, ax, ay, bx, by)
+            return [triangle], (triangle, k, points[k], points[(k + 1) % 3])
         j = int(np.argmax(bary))                             # the source vertex's corner
         walked = [triangle]
-        (ax, ay), (bx, by) = corners[(j + 1) % 3], corners[(j + 2) % 3]
+        a, b = points[(j + 1) % 3], points[(j + 2) % 3]
         side_a, side_b = side[(j + 1) % 3], side[(j + 2) % 3]
         vertex = self.mesh.triangles.item(3 * triangle + j)
         for _ in range(int(self.vertex_offsets[vertex + 1] - self.vertex_offsets[vertex])):
             if min(abs(side_a), abs(side_b)) <= slack:
                 return None                                   # along an edge from the vertex
             if side_a < 0 < side_b:                           # inside this triangle's corner
-                return walked, (triangle, (j + 1) % 3, ax, ay, bx, by)
+                return walked, (triangle, (j + 1) % 3, a, b)
             # a left of the line: turn clockwise across s → a; else counter-clockwise across b → s
             if side_a > 0:
-                crossed = self._across(3 * triangle + j, sx, sy, ax, ay)
+                crossed = self._across(3 * triangle + j, start, a)
                 if crossed is None:
                     return None
-                triangle, entry, _, cx, cy = crossed
+                triangle, entry, c = crossed
                 j = (entry + 1) % 3
-                bx, by, ax, ay = ax, ay, cx, cy
+                a, b = c, a
             else:
-                crossed = self._across(3 * triangle + (j + 2) % 3, bx, by, sx, sy)
+                crossed = self._across(3 * triangle + (j + 2) % 3, b, start)
                 if crossed is None:
                     return None
-                triangle, entry, _, cx, cy = crossed
+                triangle, entry, c = crossed
                 j = entry
-                ax, ay, bx, by = bx, by, cx, cy
+                a, b = b, c
             walked.append(triangle)
-            side_a, side_b = dx * (ay - sy) - dy * (ax - sx), dx * (by - sy) - dy * (bx - sx)
+            side_a, side_b = (back * (a - start)).imag, (back * (b - start)).imag
         return None
 
 
