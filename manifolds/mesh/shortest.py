@@ -115,14 +115,10 @@ class ShortestPaths:
         self.vertex_halves = order                       # each vertex's corners, in one block
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
-        # the search graph, laid out like vertex_halves: from each corner a step along its edge
-        # to the next corner, and one across the diagonal of the pair of triangles beyond the
-        # opposite edge; a boundary edge is also walked backwards from its end. By vertex, so
-        # that the search reads a vertex's steps as slices: fancy indexing lets go of the
-        # interpreter lock and takes it back at every vertex, and another thread waiting for
-        # it (Blender's main thread) can lose that race for a whole search
-        beyond = _rolled(topo.twin, 1)[order]            # the twin of the edge opposite each corner
-        self.edge_end = topo.target[order]
+        # the search graph: from each corner a step along its edge to the next corner, and one
+        # across the diagonal of the pair of triangles beyond the opposite edge; a boundary edge
+        # is also walked backwards from its end
+        beyond = _rolled(topo.twin, 1)                   # the twin of the edge opposite each corner
         self.diagonal_end = np.where(beyond >= 0, mesh.triangles.ravel()[beyond + _step_back(beyond)], -1)
         open_halves = np.flatnonzero(topo.twin < 0)
         self._boundary_in = {}
@@ -131,10 +127,9 @@ class ShortestPaths:
         self._measure_graph()
 
     def _measure_graph(self):
-        """The lengths of the search graph's steps on this surface, by vertex like the graph:
-        each corner's edge, and its diagonal in the two triangles unfolded, or infinity where
-        they are not convex at the edge between them (the straight line between their far
-        corners would leave them) or at the boundary.
+        """The length of each corner's diagonal step on this surface, in the two triangles
+        unfolded, or infinity where they are not convex at the edge between them (the straight
+        line between their far corners would leave them) or at the boundary.
 
         For half-edge u → v of a triangle u v p, p sits at (x, y) from u along u → v, y > 0;
         the twin's far corner q sits at (|uv| − x', −y') with the twin's own (x', y')."""
@@ -162,8 +157,7 @@ class ShortestPaths:
         height *= height
         qx += height
         across = np.where(convex, np.sqrt(qx), np.inf)                   # per half-edge
-        order = self.vertex_halves
-        self.edge_step, self.diagonal_step = edge[order], _rolled(across, 1)[order]
+        self.diagonal_length = _rolled(across, 1)                          # per corner
 
     def on(self, mesh):
         """These queries on another surface of the same connectivity (moved vertices): the graph
@@ -171,7 +165,7 @@ class ShortestPaths:
         sculpt stroke whose remembered paths all stay needs none)."""
         other = object.__new__(ShortestPaths)
         other.__dict__.update(self.__dict__)
-        other.mesh, other.edge_step, other.diagonal_step = mesh, None, None
+        other.mesh, other.diagonal_length = mesh, None
         return other
 
     # -- the first sleeve ------------------------------------------------------------------------
@@ -204,10 +198,13 @@ class ShortestPaths:
         to the surface's, so the sleeve starts round the right side of bumps more often."""
         mesh, twin, origin = self.mesh, self.topo.twin, self.topo.origin
         vertices, offsets, halves = mesh.vertices, self.vertex_offsets, self.vertex_halves
-        if self.edge_step is None:
+        if self.diagonal_length is None:
             self._measure_graph()
-        edge_end, diagonal_end, edge_step, diagonal_step = \
-            self.edge_end, self.diagonal_end, self.edge_step, self.diagonal_step
+        # scalar reads (item), not fancy indexing: that lets go of the interpreter lock and takes
+        # it back in every call, and another thread waiting for the lock (Blender's main thread)
+        # can lose that race for a whole search
+        edge_end_at, diagonal_end_at = self.topo.target.item, self.diagonal_end.item
+        edge_length_at, diagonal_length_at = mesh.edge_length.item, self.diagonal_length.item
         incoming = self._boundary_in
         tx, ty, tz = mesh.positions(target).tolist()
         start, finish = self._ends(source), self._ends(target)
@@ -230,15 +227,11 @@ class ShortestPaths:
             if reached > cost[vertex]:
                 continue                                   # a stale entry
             low, high = offsets.item(vertex), offsets.item(vertex + 1)
-            out = halves[low:high].tolist()
-            steps = out + [-1 - 3 * (h // 3) - (h + 1) % 3 for h in out]      # edges, then diagonals
-            near = edge_end[low:high].tolist() + diagonal_end[low:high].tolist()
-            step_lengths = edge_step[low:high].tolist() + diagonal_step[low:high].tolist()
-            for half in incoming.get(vertex, ()):
-                steps.append(half)
-                near.append(origin.item(half))
-                step_lengths.append(mesh.edge_length.item(half))
-            for end, step, length in zip(near, steps, step_lengths):
+            corners = halves[low:high].tolist()
+            steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
+            steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
+            steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
+            for end, step, length in steps:
                 through = reached + length
                 if through >= cost.get(end, math.inf):
                     continue

@@ -140,10 +140,10 @@ def test_a_stroke_away_from_a_curve_keeps_its_paths_and_its_shape(sculpted):
     assert len(after._recent_paths) == len(surface._recent_paths) > 50
     fresh = MeshSurface(moved, triangles)
     # the shared search graph is measured on the moved surface, when a search first needs it
-    assert after.shortest_paths.diagonal_step is None
+    assert after.shortest_paths.diagonal_length is None
     after.shortest_paths.path(*after.at_vertices([0, 1]))
-    assert np.array_equal(after.shortest_paths.diagonal_step, fresh.shortest_paths.diagonal_step)
-    assert not np.array_equal(after.shortest_paths.diagonal_step, surface.shortest_paths.diagonal_step)
+    assert np.array_equal(after.shortest_paths.diagonal_length, fresh.shortest_paths.diagonal_length)
+    assert not np.array_equal(after.shortest_paths.diagonal_length, surface.shortest_paths.diagonal_length)
     kept = curves.evaluate_curve(after, curves.bind(after, surface.positions(controls), controls), samples=24)[0]
     assert np.abs(kept - curve).max() == 0.0
     assert np.abs(curves.evaluate_curve(fresh, controls, samples=24)[0] - kept).max() < 1e-9

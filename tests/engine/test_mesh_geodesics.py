@@ -226,19 +226,18 @@ def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
 def test_the_search_graph_diagonals_are_the_unfolded_distances():
     """On a plane every diagonal step is the distance between the two far corners where their
     pair of triangles is convex at the shared edge, and infinite where it is not (a moved vertex
-    makes some pairs non-convex), every edge step its edge's length; and a path across the
-    plate is straight."""
+    makes some pairs non-convex); and a path across the plate is straight."""
     vertices, triangles = grid(n=6)
     vertices = vertices.copy()
     middle = int(np.argmin(np.linalg.norm(vertices - [0.5, 0.5, 0.0], axis=1)))
     vertices[middle, :2] += [0.13, 0.07]                       # still planar, some pairs now reflex
     mesh = MeshSurface(vertices, triangles=triangles)
     shortest = mesh.shortest_paths
-    corners = shortest.vertex_halves                           # the graph's order
+    corners = np.arange(len(mesh.triangles) * 3)
     flat = mesh.triangles.ravel()
     far = shortest.diagonal_end
     interior = far >= 0
-    p, q = mesh.vertices[flat[corners]], mesh.vertices[np.where(interior, far, 0)]
+    p, q = mesh.vertices[flat], mesh.vertices[np.where(interior, far, 0)]
     a = mesh.vertices[flat[3 * (corners // 3) + (corners + 1) % 3]]
     b = mesh.vertices[flat[3 * (corners // 3) + (corners + 2) % 3]]
 
@@ -247,9 +246,8 @@ def test_the_search_graph_diagonals_are_the_unfolded_distances():
     # convex at the shared edge a b: p and q on either side of it, a and b on either side of p q
     convex = interior & (cross(b - a, p - a) * cross(b - a, q - a) < 0) & (cross(q - p, a - p) * cross(q - p, b - p) < 0)
     assert convex.sum() > 10 and (interior & ~convex).sum() > 0
-    assert np.allclose(shortest.diagonal_step[convex], np.linalg.norm(p - q, axis=1)[convex], rtol=1e-12, atol=0)
-    assert np.all(np.isinf(shortest.diagonal_step[~convex]))
-    assert np.allclose(shortest.edge_step, np.linalg.norm(p - mesh.vertices[shortest.edge_end], axis=1), rtol=1e-12, atol=0)
+    assert np.allclose(shortest.diagonal_length[convex], np.linalg.norm(p - q, axis=1)[convex], rtol=1e-12, atol=0)
+    assert np.all(np.isinf(shortest.diagonal_length[~convex]))
     ends = mesh.at_vertices([0, len(mesh.vertices) - 1])
     assert shortest.path(*ends).length == pytest.approx(float(np.linalg.norm(np.diff(mesh.positions(ends), axis=0))), rel=1e-12)
 
