@@ -16,7 +16,7 @@ def fingerprint(vertices, triangles):
     digest = hashlib.blake2b(digest_size=16)
     for array in (np.ascontiguousarray(vertices, dtype=np.float64), np.ascontiguousarray(triangles, dtype=np.int64)):
         digest.update(str(array.shape).encode())
-        digest.update(array)                 # its buffer, not a copy (which keeps the interpreter)
+        digest.update(array)         # its buffer: a copy would hold the interpreter lock meanwhile
     return digest.hexdigest()
 
 

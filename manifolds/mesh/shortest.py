@@ -21,9 +21,9 @@ from ..errors import ManifoldError
 from .topology import stable_sort
 
 #: Angles (radians) within this of π count as π when deciding whether a bend is locally shortest.
+ANGLE_SLACK = 1e-9
 #: How many triangles a walk that ran past its target may pass beside it and be walked again.
 REJOIN_REACH = 8
-ANGLE_SLACK = 1e-9
 
 
 @dataclass
@@ -116,8 +116,8 @@ class ShortestPaths:
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
         self.vertex_count = vertex_count
         # the search graph: from each corner a step along its edge to the next corner, and one
-        # across the diagonal of the pair of triangles beyond the opposite edge; a boundary edge
-        # is also walked backwards from its end
+        # across the diagonal of the pair of triangles beyond the opposite edge; a boundary
+        # edge is also walked backwards from its end
         beyond = _rolled(topo.twin, 1)                   # the twin of the edge opposite each corner
         self.diagonal_end = np.where(beyond >= 0, mesh.triangles.ravel()[beyond + _step_back(beyond)], -1)
         open_halves = np.flatnonzero(topo.twin < 0)
@@ -157,7 +157,7 @@ class ShortestPaths:
         height *= height
         qx += height
         across = np.where(convex, np.sqrt(qx), np.inf)                   # per half-edge
-        self.diagonal_length = _rolled(across, 1)                          # per corner
+        self.diagonal_length = _rolled(across, 1)                        # per corner
 
     def on(self, mesh):
         """These queries on another surface of the same connectivity (moved vertices): the graph
@@ -819,7 +819,8 @@ class ShortestPaths:
         inside_source, inside_target = np.count_nonzero(source[1:] > 0), np.count_nonzero(target[1:] > 0)
         if 2 in (inside_source, inside_target):
             return None
-        # 2D points as complex numbers: the line from s along d, in the sleeve's unfolding
+        # 2D points as complex numbers: the line runs from `start` along `line`, in the sleeve's
+        # unfolding
         start = complex(*(source[1:] @ corners[0]).tolist())
         line = complex(*(target[1:] @ corners[-1]).tolist()) - start
         reach2 = line.real * line.real + line.imag * line.imag
