@@ -114,7 +114,6 @@ class ShortestPaths:
         order, _ = stable_sort(topo.origin, vertex_count)
         self.vertex_halves = order                       # each vertex's corners, in one block
         self.vertex_offsets = np.concatenate([[0], np.cumsum(np.bincount(topo.origin, minlength=vertex_count))])
-        self.vertex_count = vertex_count
         # the search graph: from each corner a step along its edge to the next corner, and one
         # across the diagonal of the pair of triangles beyond the opposite edge; a boundary
         # edge is also walked backwards from its end
