@@ -370,8 +370,8 @@ class ShortestPaths:
         return halves[np.arange(len(halves)), np.argmax(shared, axis=1)]
 
     def unfold(self, sleeve):
-        """2D corner positions (len(sleeve), 3, 2), in mesh corner order, and the portals:
-        for each consecutive pair, (left vertex, right vertex, left 2D, right 2D).
+        """2D corner positions (len(sleeve), 3, 2), in mesh corner order, and the portals
+        between consecutive triangles (see `Portals`).
 
         Each triangle has a local placement from its edge lengths; the rigid motion from one
         triangle's placement to the next's is read off their shared edge, and the placements in
@@ -385,7 +385,7 @@ class ShortestPaths:
         local[:, 1] = a
         local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
         if n == 1:
-            return local.view(np.float64).reshape(n, 3, 2), []
+            return local.view(np.float64).reshape(n, 3, 2), Portals(np.zeros((0, 2), np.int64), np.zeros((0, 2, 2)))
         half = self._shared_half_edges(sleeve)
         k = half % 3
         kt = self.topo.twin[half] % 3
@@ -409,9 +409,8 @@ class ShortestPaths:
         placed = placed.ravel()
         left = placed[3 * (first_left + 1) + kt[first_left]]
         right = placed[3 * (first_right + 1) + (kt[first_right] + 1) % 3]
-        portals = list(zip(left_v.tolist(), right_v.tolist(), zip(left.real.tolist(), left.imag.tolist()),
-                           zip(right.real.tolist(), right.imag.tolist())))
-        return corners, portals
+        ends = np.stack([left, right], axis=1).view(np.float64).reshape(-1, 2, 2)
+        return corners, Portals(np.stack([left_v, right_v], axis=1), ends)
 
     def funnel(self, start, end, portals):
         """Shortest path through the portals (the 'simple stupid funnel'): a list of
@@ -707,7 +706,7 @@ class ShortestPaths:
         else:
             best = self._global(source, target)
         _, sleeve, corners, portals, path, source, target = best
-        return self._pieces(sleeve, corners, portals, path, source, target)
+        return self._pieces(sleeve, portals, path, source, target)
 
     def _global(self, source, target):
         """The shortest path found from scratch: of the routes' locally shortest paths
@@ -765,26 +764,35 @@ class ShortestPaths:
             sleeve, target = sleeve[:-1], moved
         return sleeve, source, target
 
-    def _pieces(self, sleeve, corners, portals, path, source, target):
-        """Cut the 2D path into one straight piece per sleeve triangle, in its barycentrics: the
-        path bends only at vertices, which sit on portals, so inside a triangle it is straight."""
+    def _pieces(self, sleeve, portals, path, source, target):
+        """Cut the 2D path into one straight piece per sleeve triangle, in its barycentrics. The
+        path bends only at vertices, which sit on portals, so inside a triangle it is straight;
+        it meets each portal (an edge the two triangles share) a fraction of the way from the
+        edge's left end to its right, which gives its barycentrics in both triangles."""
         mesh = self.mesh
+        n = len(sleeve)
         points = np.array([point for point, _, _ in path])
-        bends = np.array([index for _, _, index in path[1:-1]], dtype=np.int64)
-        j = np.arange(len(portals))
-        segment = np.searchsorted(bends, j, side="right")        # path segment across portal j
-        stations = np.empty((len(portals) + 2, 2))
-        stations[0], stations[-1] = points[0], points[-1]
-        if len(portals):
-            left = np.array([portal[2] for portal in portals])
-            right = np.array([portal[3] for portal in portals])
-            crossing = _crossings(points[segment], points[segment + 1], left, right)
-            # where the path bends at this portal's end point, the station is that point
-            at_bend = (segment > 0) & (bends[np.maximum(segment - 1, 0)] == j) if len(bends) else np.zeros(len(j), bool)
-            stations[1:-1] = np.where(at_bend[:, None], points[segment], crossing)
-        starts = _barycentric_many(corners, stations[:-1])
-        ends = _barycentric_many(corners, stations[1:])
+        starts, ends = np.zeros((n, 3)), np.zeros((n, 3))
         starts[0], ends[-1] = source[1:], target[1:]
+        stations = np.empty((n + 1, 2))
+        stations[0], stations[-1] = points[0], points[-1]
+        if n > 1:
+            left_vertex, right_vertex = portals.vertices.T
+            left, right = portals.ends[:, 0], portals.ends[:, 1]
+            bends = np.array([index for _, _, index in path[1:-1]], dtype=np.int64)
+            j = np.arange(n - 1)
+            segment = np.searchsorted(bends, j, side="right")        # the path's segment across portal j
+            fraction = _crossing_fractions(points[segment], points[segment + 1], left, right)
+            if len(bends):
+                # where the path bends at an end of this portal (path[segment] is then that bend)
+                at_bend = (segment > 0) & (bends[np.maximum(segment - 1, 0)] == j)
+                bend_vertex = np.array([vertex for _, vertex, _ in path])[segment]
+                fraction = np.where(at_bend, (bend_vertex == right_vertex).astype(np.float64), fraction)
+            stations[1:-1] = left + fraction[:, None] * (right - left)
+            rows = mesh.triangles[np.asarray(sleeve, dtype=np.int64)]
+            for weights, corners in ((ends[:-1], rows[:-1]), (starts[1:], rows[1:])):
+                weights[j, np.argmax(corners == left_vertex[:, None], axis=1)] = 1.0 - fraction
+                weights[j, np.argmax(corners == right_vertex[:, None], axis=1)] = fraction
         lengths = np.linalg.norm(np.diff(stations, axis=0), axis=1)
         nonzero = np.flatnonzero(lengths > 0)
         k = int(nonzero[0]) if len(nonzero) else 0
@@ -841,8 +849,8 @@ class ShortestPaths:
             if triangle == goal:
                 if not placed or inside_target != 3:
                     return walked, None
-                unfolded, portals, ends = self._walk_unfolding(walked, corners[0], crossings)
-                straight = self._straight_line(walked, unfolded, portals, ends, source, target)
+                unfolded, portals = self._walk_unfolding(walked, corners[0], crossings)
+                straight = self._straight_line(walked, unfolded, portals, source, target)
                 if straight is None and retries:
                     return self._straight_sleeve(walked, unfolded, source, target, retries - 1)
                 return walked, straight
@@ -870,8 +878,7 @@ class ShortestPaths:
 
     def _walk_unfolding(self, walked, first, crossings):
         """A walk's sleeve unfolded from what it recorded: 2D corners (n, 3, 2) in mesh corner
-        order, the portals as `unfold` gives them, and their end points (n − 1, 2, 2), left then
-        right. `first` is the first triangle's corners; per crossing, `crossings` holds the
+        order and the portals, as `unfold` gives them. `first` is the first triangle's corners; per crossing, `crossings` holds the
         entered triangle's corner index of the edge's twin and the 2D points b, a of that edge
         (b left of the line) and the triangle's third corner c, flat (points as complex numbers)."""
         steps = np.array(crossings, dtype=np.complex128).reshape(-1, 4)
@@ -882,11 +889,8 @@ class ShortestPaths:
         corners[np.arange(1, len(walked))[:, None], (entry[:, None] + np.arange(3)) % 3] = points
         halves = 3 * np.asarray(walked[1:], dtype=np.int64)
         triangles = self.mesh.triangles.ravel()
-        left_vertex, right_vertex = triangles[halves + entry], triangles[halves + (entry + 1) % 3]
-        ends = points[:, :2]
-        left, right = ends[:, 0].tolist(), ends[:, 1].tolist()
-        portals = list(zip(left_vertex.tolist(), right_vertex.tolist(), map(tuple, left), map(tuple, right)))
-        return corners, portals, ends
+        vertices = np.stack([triangles[halves + entry], triangles[halves + (entry + 1) % 3]], axis=1)
+        return corners, Portals(vertices, points[:, :2])
 
     def _rejoined(self, walked, passed, source, target, retries):
         """For a walk that ran past the target beside it (`passed`: how many of its triangles
@@ -915,14 +919,14 @@ class ShortestPaths:
         triangles, line = walked
         return triangles, line if line is not None and line[0] < shorter_than else None
 
-    def _straight_line(self, sleeve, corners, portals, ends, source, target):
-        """The straight path from `source` to `target` through a walked sleeve (its 2D corners,
-        portals and their end points, see `_walk_unfolding`), as `_locally_shortest` returns
+    def _straight_line(self, sleeve, corners, portals, source, target):
+        """The straight path from `source` to `target` through a walked sleeve (its 2D corners
+        and portals, see `_walk_unfolding`), as `_locally_shortest` returns
         it, or None when the segment does not pass strictly inside every portal."""
         start, end = source[1:] @ corners[0], target[1:] @ corners[-1]
         if len(portals):
             direction = end - start
-            ends = ends - start
+            ends = portals.ends - start
             side = direction[0] * ends[:, :, 1] - direction[1] * ends[:, :, 0]
             slack = 1e-12 * float(direction @ direction)
             if not (np.all(side[:, 0] > slack) and np.all(side[:, 1] < -slack)):
@@ -996,6 +1000,18 @@ class ShortestPaths:
         return None
 
 
+class Portals(list):
+    """A sleeve's portals, the edges between consecutive triangles, as the funnel reads them:
+    (left vertex, right vertex, left 2D, right 2D) each, left and right as the sleeve is walked.
+    The same as arrays for the vectorised steps: `vertices` (k, 2) and `ends` (k, 2, 2), left
+    then right."""
+
+    def __init__(self, vertices, ends):
+        left, right = ends[:, 0].tolist(), ends[:, 1].tolist()
+        super().__init__(zip(vertices[:, 0].tolist(), vertices[:, 1].tolist(), map(tuple, left), map(tuple, right)))
+        self.vertices, self.ends = vertices, ends
+
+
 def _rolled(values, shift):
     """Per half-edge values moved `shift` places round each triangle: entry 3 t + k becomes
     the value of 3 t + (k + shift) % 3 (shift 1: the next half-edge, for a corner the edge
@@ -1038,40 +1054,17 @@ def _distances_to_polyline(points, polyline):
     return np.sqrt(np.min(np.sum((offset - s[:, :, None] * edge) ** 2, axis=2), axis=1))
 
 
-def _crossings(a, b, left, right):
-    """Where segments a→b (k, 2) meet the portals left→right (k, 2), clamped onto the portals."""
+def _crossing_fractions(a, b, left, right):
+    """How far along the portals left → right (k, 2) the segments a → b (k, 2) cross them, as a
+    fraction of the portal clamped to [0, 1]; for a segment parallel to its portal, a's."""
     edge, direction = right - left, b - a
     denominator = direction[:, 0] * edge[:, 1] - direction[:, 1] * edge[:, 0]
     offset = a - left
     numerator = direction[:, 0] * offset[:, 1] - direction[:, 1] * offset[:, 0]
     parallel = np.abs(denominator) < 1e-300
-    s = np.clip(numerator / np.where(parallel, 1.0, denominator), 0.0, 1.0)
-    return np.where(parallel[:, None], a, left + s[:, None] * edge)
-
-
-def _barycentric_many(corners, points):
-    """Barycentric coordinates (k, 3) of 2D points (k, 2) in 2D triangles (k, 3, 2), clipped onto
-    the triangle and renormalised."""
-    a = corners[:, 0]
-    e1, e2 = corners[:, 1] - a, corners[:, 2] - a
-    d = points - a
-    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    safe = np.where(det != 0, det, 1.0)
-    v = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / safe
-    w = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / safe
-    bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, None)
-    scale = np.maximum(np.sum(e1 * e1, axis=1), np.sum(e2 * e2, axis=1))
-    flat = ~(np.abs(det) > 1e-14 * scale)
-    for k in np.flatnonzero(flat):
-        # a zero-area triangle is a segment: place the point between its two farthest corners
-        pairs = [(0, 1), (1, 2), (2, 0)]
-        i, j = max(pairs, key=lambda ij: float(np.sum((corners[k, ij[1]] - corners[k, ij[0]]) ** 2)))
-        span = corners[k, j] - corners[k, i]
-        length2 = float(span @ span)
-        t = 0.0 if length2 == 0 else min(max(float((points[k] - corners[k, i]) @ span) / length2, 0.0), 1.0)
-        bary[k] = 0.0
-        bary[k, i], bary[k, j] = 1.0 - t, t
-    return bary / bary.sum(axis=1, keepdims=True)
+    length2 = np.sum(edge * edge, axis=1)
+    along = np.sum(offset * edge, axis=1) / np.where(length2 > 0, length2, 1.0)
+    return np.clip(np.where(parallel, along, numerator / np.where(parallel, 1.0, denominator)), 0.0, 1.0)
 
 
 def _without_backtracking(sleeve):
