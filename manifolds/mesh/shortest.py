@@ -185,12 +185,14 @@ class ShortestPaths:
         distance = np.linalg.norm(self.mesh.vertices[corners] - self.mesh.positions(point), axis=1)
         return dict(zip(corners.tolist(), distance.tolist()))
 
-    def _graph_path(self, source, target, blocked=None):
+    def _graph_path(self, source, target, blocked=None, steps_from=None):
         """A* over the search graph (edges and diagonals) from the source's triangle corners to
         the target's, with the straight-line distance to the target as its bound, not crossing
         the triangles in `blocked` (a boolean mask). Returns the vertices and, per step, a
         half-edge holding its edge (in an open triangle), or −1 − h for the diagonal across
-        half-edge h from the corner opposite it.
+        half-edge h from the corner opposite it. `steps_from`, a dict, keeps each expanded
+        vertex's steps for the next search between the same points (the routes round the
+        first one's middle expand mostly the same vertices).
 
         Pure Python on purpose: a path between nearby points expands a few hundred vertices,
         where a heap beats vectorised rounds. The diagonals bring the graph's distances closer
@@ -225,11 +227,15 @@ class ShortestPaths:
                 break
             if reached > cost[vertex]:
                 continue                                   # a stale entry
-            low, high = offsets.item(vertex), offsets.item(vertex + 1)
-            corners = halves[low:high].tolist()
-            steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
-            steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
-            steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
+            steps = steps_from.get(vertex) if steps_from is not None else None
+            if steps is None:
+                low, high = offsets.item(vertex), offsets.item(vertex + 1)
+                corners = halves[low:high].tolist()
+                steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
+                steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
+                steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
+                if steps_from is not None:
+                    steps_from[vertex] = steps
             for end, step, length in steps:
                 through = reached + length
                 if through >= cost.get(end, math.inf):
@@ -300,14 +306,14 @@ class ShortestPaths:
                 return 3 * triangle + k
         raise ManifoldError(f"geodesic: triangle {triangle} has no vertex {vertex}")
 
-    def initial_sleeve(self, source, target, blocked=None):
+    def initial_sleeve(self, source, target, blocked=None, steps_from=None):
         """Triangles along the graph search's path: round each vertex of it by the narrower fan,
         from the triangle the path arrived in to the one holding its next step (both triangles
-        of a diagonal)."""
+        of a diagonal). `steps_from` as in `_graph_path`."""
         s_tri, t_tri = int(source[0]), int(target[0])
         if s_tri == t_tri:
             return [s_tri]
-        nodes, steps = self._graph_path(source, target, blocked)
+        nodes, steps = self._graph_path(source, target, blocked, steps_from)
         twin = self.topo.twin
         sleeve = [s_tri]
         for node, step in zip(nodes, steps + [None]):
@@ -729,7 +735,9 @@ class ShortestPaths:
         One of them keeps a ring of triangles clear of that middle too, so that it goes round
         whatever lies beside the path rather than along its edge; the other may pass next to
         the middle (the only way when the ends are hemmed in)."""
-        first = self._locally_shortest(self.initial_sleeve(source, target), source, target, walk=True, walk_first=True)
+        steps_from = {}
+        first = self._locally_shortest(self.initial_sleeve(source, target, steps_from=steps_from), source, target,
+                                       walk=True, walk_first=True)
         routes, sleeve = [first], first[1]
         if len(sleeve) < 8:
             return routes
@@ -743,7 +751,7 @@ class ShortestPaths:
         ring[[sleeve[0], sleeve[-1]]] = False
         for blocked in (ring, middle):
             try:
-                detour = self.initial_sleeve(source, target, blocked)
+                detour = self.initial_sleeve(source, target, blocked, steps_from)
             except ManifoldError:
                 continue                                       # no way round
             routes.append(self._locally_shortest(detour, source, target, walk=True, walk_first=True))
