@@ -14,6 +14,7 @@ of nearby vertices, look for the globally shortest path among the routes they fi
 import heapq
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -62,11 +63,15 @@ class GeodesicPath:
         return (self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high),
                 self.bends == 0)
 
+    @cached_property
+    def _cumulative(self):
+        return np.cumsum(self.lengths)           # read by every point taken off the path
+
     def _piece_at(self, fraction):
         """(piece index, fraction of that piece) at arc-length `fraction` of the path."""
         if fraction >= 1.0:
             return len(self.lengths) - 1, 1.0      # the last piece, past any of zero length
-        cumulative = np.cumsum(self.lengths)
+        cumulative = self._cumulative
         total = cumulative[-1] if len(cumulative) else 0.0
         if total <= 0.0:
             return 0, 0.0
@@ -391,7 +396,7 @@ class ShortestPaths:
         local[:, 1] = a
         local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
         if n == 1:
-            return local.view(np.float64).reshape(n, 3, 2), Portals(np.zeros((0, 2), np.int64), np.zeros((0, 2, 2)))
+            return local.view(np.float64).reshape(n, 3, 2), Portals(0, lambda: (np.zeros((0, 2), np.int64), np.zeros((0, 2, 2))))
         half = self._shared_half_edges(sleeve)
         k = half % 3
         kt = self.topo.twin[half] % 3
@@ -406,24 +411,28 @@ class ShortestPaths:
         np.cumsum(rotation[:-1] * (p - turn * p_next), out=offset[1:])
         placed = rotation[:, None] * local + offset[:, None]
         corners = placed.view(np.float64).reshape(n, 3, 2)
+        return corners, Portals(n - 1, lambda: self._portal_arrays(sleeve, placed.ravel(), k, kt))
+
+    def _portal_arrays(self, sleeve, placed, k, kt):
+        """The portals' vertices and 2D ends (see `Portals`) of an unfolded sleeve: its placed
+        corners (flat, complex), and per portal the shared edge's corner index in the triangle
+        before it (k) and in the one after it (kt)."""
         # triangles are counter-clockwise, so crossing t's edge k → k + 1 has corner k + 1 on the left
         corner_vertex = self.mesh.triangles.ravel()
         left_v, right_v = corner_vertex[3 * sleeve[:-1] + (k + 1) % 3], corner_vertex[3 * sleeve[:-1] + k]
         # the funnel compares points for equality: a vertex on consecutive portals gets the
         # coordinates of its first placement in the run, not each triangle's rounding
         first_left, first_right = _run_starts(left_v), _run_starts(right_v)
-        placed = placed.ravel()
         left = placed[3 * (first_left + 1) + kt[first_left]]
         right = placed[3 * (first_right + 1) + (kt[first_right] + 1) % 3]
-        ends = np.stack([left, right], axis=1).view(np.float64).reshape(-1, 2, 2)
-        return corners, Portals(np.stack([left_v, right_v], axis=1), ends)
+        return np.stack([left_v, right_v], axis=1), np.stack([left, right], axis=1).view(np.float64).reshape(-1, 2, 2)
 
     def funnel(self, start, end, portals):
         """Shortest path through the portals (the 'simple stupid funnel'): a list of
         (2D point, vertex id or −1, portal index). The turn tests are written out: this loop
         runs once per portal of every sleeve tried."""
         start, end = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
-        gates = [(-1, -1, start, start)] + list(portals) + [(-1, -1, end, end)]
+        gates = [(-1, -1, start, start)] + portals.gates + [(-1, -1, end, end)]
         last_gate = len(gates) - 1
         path = [(start, -1, -1)]
         apex = left = right = start
@@ -886,9 +895,10 @@ class ShortestPaths:
 
     def _walk_unfolding(self, walked, first, crossings):
         """A walk's sleeve unfolded from what it recorded: 2D corners (n, 3, 2) in mesh corner
-        order and the portals, as `unfold` gives them. `first` is the first triangle's corners; per crossing, `crossings` holds the
-        entered triangle's corner index of the edge's twin and the 2D points b, a of that edge
-        (b left of the line) and the triangle's third corner c, flat (points as complex numbers)."""
+        order and the portals, as `unfold` gives them. `first` is the first triangle's corners;
+        per crossing, `crossings` holds the entered triangle's corner index of the edge's twin
+        and the 2D points b, a of that edge (b left of the line) and the triangle's third corner
+        c, flat (points as complex numbers)."""
         steps = np.array(crossings, dtype=np.complex128).reshape(-1, 4)
         entry = steps[:, 0].real.astype(np.int64)
         points = np.ascontiguousarray(steps[:, 1:]).view(np.float64).reshape(-1, 3, 2)   # b, a, c at entry, +1, +2
@@ -898,7 +908,8 @@ class ShortestPaths:
         halves = 3 * np.asarray(walked[1:], dtype=np.int64)
         triangles = self.mesh.triangles.ravel()
         vertices = np.stack([triangles[halves + entry], triangles[halves + (entry + 1) % 3]], axis=1)
-        return corners, Portals(vertices, points[:, :2])
+        ends = points[:, :2]
+        return corners, Portals(len(vertices), lambda: (vertices, ends))
 
     def _rejoined(self, walked, passed, source, target, retries):
         """For a walk that ran past the target beside it (`passed`: how many of its triangles
@@ -1008,16 +1019,37 @@ class ShortestPaths:
         return None
 
 
-class Portals(list):
-    """A sleeve's portals, the edges between consecutive triangles, as the funnel reads them:
-    (left vertex, right vertex, left 2D, right 2D) each, left and right as the sleeve is walked.
-    The same as arrays for the vectorised steps: `vertices` (k, 2) and `ends` (k, 2, 2), left
-    then right."""
+class Portals:
+    """A sleeve's portals, the edges between consecutive triangles, left and right as the sleeve
+    is walked: `vertices` (k, 2) and their 2D `ends` (k, 2, 2), left then right, and `gates`,
+    the same as the funnel reads them: (left vertex, right vertex, left 2D, right 2D) tuples.
+    `build` gives the vertices and ends when they are first read: a sleeve unfolded only to aim
+    a walk needs none of them."""
 
-    def __init__(self, vertices, ends):
-        left, right = ends[:, 0].tolist(), ends[:, 1].tolist()
-        super().__init__(zip(vertices[:, 0].tolist(), vertices[:, 1].tolist(), map(tuple, left), map(tuple, right)))
-        self.vertices, self.ends = vertices, ends
+    def __init__(self, count, build):
+        self.count, self._build, self._arrays = count, build, None
+
+    def __len__(self):
+        return self.count
+
+    def _read(self):
+        if self._arrays is None:
+            self._arrays = self._build()
+        return self._arrays
+
+    @property
+    def vertices(self):
+        return self._read()[0]
+
+    @property
+    def ends(self):
+        return self._read()[1]
+
+    @cached_property
+    def gates(self):
+        vertices, ends = self._read()
+        return list(zip(vertices[:, 0].tolist(), vertices[:, 1].tolist(), map(tuple, ends[:, 0].tolist()),
+                        map(tuple, ends[:, 1].tolist())))
 
 
 def _rolled(values, shift):
@@ -1093,6 +1125,8 @@ def _without_loops(sleeve):
     crosses a triangle once (inside it, it is straight), but the joins of a warm start to its
     guide can come back to a triangle, and a sleeve that winds round a vertex that way holds the
     path round it."""
+    if len(set(sleeve)) == len(sleeve):
+        return sleeve                          # the common case, found at C speed
     out, where = [], {}
     for triangle in sleeve:
         if triangle in where:
