@@ -390,11 +390,7 @@ class ShortestPaths:
         a cumulative product and a cumulative sum), so no loop runs over the triangles."""
         sleeve = np.asarray(sleeve, dtype=np.int64)
         n = len(sleeve)
-        a, b, c = self.mesh.edge_length.reshape(-1, 3)[sleeve].T           # |01|, |12|, |20|
-        x = (a * a + c * c - b * b) / np.where(a > 0, 2 * a, 1.0)
-        local = np.zeros((n, 3), dtype=np.complex128)
-        local[:, 1] = a
-        local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
+        local = self._placed_alone(sleeve)
         if n == 1:
             return local.view(np.float64).reshape(n, 3, 2), Portals(0, lambda: (np.zeros((0, 2), np.int64), np.zeros((0, 2, 2))))
         half = self._shared_half_edges(sleeve)
@@ -412,6 +408,17 @@ class ShortestPaths:
         placed = rotation[:, None] * local + offset[:, None]
         corners = placed.view(np.float64).reshape(n, 3, 2)
         return corners, Portals(n - 1, lambda: self._portal_arrays(sleeve, placed.ravel(), k, kt))
+
+    def _placed_alone(self, triangles):
+        """Each triangle's corners placed in its own plane from its edge lengths, as complex
+        numbers (n, 3): corner 0 at 0, corner 1 on the positive real axis, corner 2 above it
+        (triangles are counter-clockwise about their normals)."""
+        a, b, c = self.mesh.edge_length.reshape(-1, 3)[triangles].T        # |01|, |12|, |20|
+        x = (a * a + c * c - b * b) / np.where(a > 0, 2 * a, 1.0)
+        local = np.zeros((len(triangles), 3), dtype=np.complex128)
+        local[:, 1] = a
+        local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
+        return local
 
     def _portal_arrays(self, sleeve, placed, k, kt):
         """The portals' vertices and 2D ends (see `Portals`) of an unfolded sleeve: its placed
@@ -568,7 +575,7 @@ class ShortestPaths:
         the end point turned by δ about w. That moves the straight line from the start, where it
         passes w, by at most |δ| · a · b / L (a, b the distances from w to the ends, L the
         length), so a second straight path can only exist when w lies about that close to the
-        path: only such vertices are tried, with a margin of 1.5."""
+        path: only such vertices are tried (`_may_pass_other_side`)."""
         mesh = self.mesh
         improved = True
         while improved:
@@ -587,8 +594,8 @@ class ShortestPaths:
             first_place = np.array([runs[v][0] for v in candidates.tolist()], dtype=np.int64)
             here = corners[first_place, np.argmax(mesh.triangles[np.asarray(sleeve)[first_place]] == candidates[:, None], axis=1)]
             defect = 2 * math.pi - mesh.angle_sum[candidates]
-            lever = np.linalg.norm(here - polyline[0], axis=1) * np.linalg.norm(here - polyline[-1], axis=1) / max(length, 1e-300)
-            near = _distances_to_polyline(here, polyline) <= 1.5 * np.abs(defect) * lever
+            near = _may_pass_other_side(_distances_to_polyline(here, polyline), defect, np.linalg.norm(here - polyline[0], axis=1),
+                                        np.linalg.norm(here - polyline[-1], axis=1), length)
             for vertex, defect in zip(candidates[near].tolist(), defect[near].tolist()):
                 indices = runs[vertex]
                 if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:
@@ -818,6 +825,180 @@ class ShortestPaths:
         norm = np.linalg.norm(direction)
         return GeodesicPath(np.array(sleeve), starts, ends, lengths,
                             direction / norm if norm > 0 else direction, bends=len(path) - 2)
+
+    # -- many straight paths at once -------------------------------------------------------------
+    def shoot(self, sources, targets, retries=2):
+        """Straight paths for many pairs of surface points at once (sources, targets: (n, 4), each
+        inside a triangle of nonzero area): the line from each source along the 3D chord to its
+        target, projected into the source's triangle, is walked across the triangles, all pairs
+        in step with numpy; where it reaches the target's triangle but the segment between the
+        ends, in the walk's own unfolding, misses an edge it crossed, it is aimed along that
+        segment and walked again, up to `retries` times (shooting, as `_straight_sleeve` does
+        for one pair). Returns per pair a GeodesicPath where the segment passes strictly inside
+        every edge it crosses, a straight geodesic through no vertex, and no vertex lies beside
+        it that another geodesic might pass on its other side (the test of `_other_classes`);
+        else None (the line met a vertex or the boundary, or ran past the target, or such a
+        vertex is near)."""
+        sources, targets = np.asarray(sources, dtype=np.float64), np.asarray(targets, dtype=np.float64)
+        first, goal = sources[:, 0].astype(np.int64), targets[:, 0].astype(np.int64)
+        placed = self._placed_alone(first)
+        start = np.sum(sources[:, 1:] * placed, axis=1)
+        line = self._chord_in_frame(sources, targets)
+        found = [None] * len(sources)
+        todo = np.arange(len(sources))
+        for _ in range(retries + 1):
+            reached, crossings = self._walk_lanes(first[todo], placed[todo], start[todo], line[todo], goal[todo])
+            own, straight = self._own_segments(targets[todo], start[todo], placed[todo], reached, crossings)
+            sure = straight & ~self._rivalled(first[todo], placed[todo], start[todo], own, crossings)
+            paths = self._lane_paths(sources[todo], targets[todo], start[todo], own, sure, crossings)
+            for lane, path in zip(todo[sure].tolist(), paths):
+                found[lane] = path
+            again = reached & ~straight
+            line[todo[again]] = own[again]
+            todo = todo[again]
+            if not len(todo):
+                break
+        return found
+
+    def _chord_in_frame(self, sources, targets):
+        """The 3D chord from each source to its target projected into the source triangle's plane,
+        as a complex number in the frame of `_placed_alone`."""
+        mesh = self.mesh
+        triangle = sources[:, 0].astype(np.int64)
+        corners = mesh.vertices[mesh.triangles[triangle]]
+        along = corners[:, 1] - corners[:, 0]
+        along /= np.linalg.norm(along, axis=1, keepdims=True)
+        across = np.cross(mesh.normal[triangle], along)
+        chord = mesh.positions(targets) - mesh.positions(sources)
+        return np.sum(chord * along, axis=1) + 1j * np.sum(chord * across, axis=1)
+
+    def _walk_lanes(self, first, placed, start, line, goal):
+        """Walk the lines from `start` along `line` (complex, in the first triangles' frames
+        `placed`) across the triangles, one step for every lane at a time, until each reaches its
+        `goal` triangle or fails as `_straight_sleeve` does (a vertex on the line, the boundary,
+        half as far again as the target). Returns (which lanes reached their goal, the crossings:
+        lane, entered triangle, the twin's corner index there, the edge's 2D ends left and right
+        of the line and the triangle's third corner, each an array over every step of every
+        lane, in lane order and each lane's in walking order)."""
+        twin, edge_length = self.topo.twin, self.mesh.edge_length
+        back = np.conj(line)
+        reach2 = (line * back).real
+        slack, beyond = 1e-12 * reach2, 1.5 * reach2
+        side = (back[:, None] * (placed - start[:, None])).imag
+        exits = (side < 0) & (np.roll(side, -1, axis=1) > 0)             # out across corner k → k + 1
+        k = np.argmax(exits, axis=1)
+        lanes = np.arange(len(first))
+        right, left = placed[lanes, k], placed[lanes, (k + 1) % 3]
+        reached = first == goal
+        lane = np.flatnonzero(exits.any(axis=1) & (np.abs(side).min(axis=1) > slack) & ~reached)
+        triangle, k, right, left = first[lane], k[lane], right[lane], left[lane]
+        steps = []
+        bound = 8 * int(math.sqrt(float(reach2.max(initial=0.0))) / self.mesh.typical_edge) + 64
+        for _ in range(bound):
+            if not len(lane):
+                break
+            half = 3 * triangle + k
+            other, base = twin[half], edge_length[half]
+            open_edge = (other >= 0) & (base > 0)
+            other = np.where(open_edge, other, 0)
+            entry = other % 3
+            to_third, from_right = edge_length[other - entry + (entry + 2) % 3], edge_length[other - entry + (entry + 1) % 3]
+            base = np.where(open_edge, base, 1.0)
+            x = (to_third * to_third - from_right * from_right + base * base) / (2.0 * base)
+            third = left + (right - left) * (x + 1j * np.sqrt(np.maximum(to_third * to_third - x * x, 0.0))) / base
+            triangle = other // 3
+            steps.append((lane, triangle, entry, left, right, third))
+            seen = back[lane] * (third - start[lane])               # along the line, and to its left
+            arrived = open_edge & (triangle == goal[lane])
+            failed = ~open_edge | (np.abs(seen.imag) <= slack[lane]) | (seen.real > beyond[lane])
+            reached[lane[arrived]] = True
+            turn_left = seen.imag > 0
+            k = np.where(turn_left, (entry + 1) % 3, (entry + 2) % 3)
+            left, right = np.where(turn_left, third, left), np.where(turn_left, right, third)
+            going = ~(arrived | failed)
+            lane, triangle, k, left, right = lane[going], triangle[going], k[going], left[going], right[going]
+        if not steps:
+            return reached, tuple(np.zeros(0, dtype) for dtype in (np.int64,) * 3 + (np.complex128,) * 3)
+        columns = [np.concatenate(column) for column in zip(*steps)]
+        order = np.argsort(columns[0], kind="stable")
+        return reached, tuple(column[order] for column in columns)
+
+    def _own_segments(self, targets, start, placed, reached, crossings):
+        """Per lane, the segment from the start to the target in the walk's own unfolding (complex)
+        and whether it passes strictly inside every edge crossed (for lanes that reached the goal)."""
+        lane, _, entry, left, right, third = crossings
+        counts = np.bincount(lane, minlength=len(start))
+        last = np.cumsum(counts) - 1
+        corners = placed.copy()                               # the goal triangle's, in that unfolding
+        walked = np.flatnonzero(counts)
+        at = last[walked]
+        corners[walked[:, None], (entry[at, None] + np.arange(3)) % 3] = np.stack([left[at], right[at], third[at]], axis=1)
+        own = np.sum(targets[:, 1:] * corners, axis=1) - start
+        back = np.conj(own)
+        slack = 1e-12 * (own * back).real
+        outside = ((back[lane] * (left - start[lane])).imag <= slack[lane]) | \
+            ((back[lane] * (right - start[lane])).imag >= -slack[lane])
+        misses = np.bincount(lane, weights=outside, minlength=len(start))
+        return own, reached & (misses == 0) & (np.abs(own) > 0)
+
+    def _rivalled(self, first, placed, start, own, crossings):
+        """Per lane, whether a vertex of its walked triangles lies so close to its segment (start
+        to start + own, in its unfolding) that a second geodesic may pass it on its other side
+        (`_may_pass_other_side`)."""
+        mesh = self.mesh
+        lane, triangle, entry, _, _, third = crossings
+        owner = np.concatenate([np.repeat(np.arange(len(first)), 3), lane])
+        vertex = np.concatenate([mesh.triangles[first].ravel(), mesh.triangles.ravel()[3 * triangle + (entry + 2) % 3]])
+        point = np.concatenate([placed.ravel(), third]) - start[owner]
+        length = np.abs(own)[owner]
+        along = (np.conj(own[owner]) * point) / np.maximum(length, 1e-300)
+        to_start, to_end = np.abs(point), np.abs(point - own[owner])
+        distance = np.where((along.real >= 0) & (along.real <= length), np.abs(along.imag), np.minimum(to_start, to_end))
+        defect = 2 * math.pi - mesh.angle_sum[vertex]
+        close = _may_pass_other_side(distance, defect, to_start, to_end, length) & ~mesh.topology.is_boundary_vertex[vertex]
+        return np.bincount(owner, weights=close, minlength=len(first)) > 0
+
+    def _lane_paths(self, sources, targets, start, own, straight, crossings):
+        """GeodesicPaths of the straight lanes: one piece per triangle, meeting each crossed edge
+        where the segment does, a fraction of the way from its left end to its right (those two
+        weights are its barycentrics in both triangles)."""
+        mesh = self.mesh
+        lane, triangle, entry, left, right, _ = crossings
+        keep = straight[lane]
+        lane, triangle, entry, left, right = lane[keep], triangle[keep], entry[keep], left[keep], right[keep]
+        chosen = np.flatnonzero(straight)
+        position = np.full(len(straight), -1)
+        position[chosen] = np.arange(len(chosen))
+        count = np.bincount(position[lane], minlength=len(chosen))     # crossings per chosen lane
+        head = np.cumsum(count + 1) - (count + 1)                       # each lane's first piece
+        owner = position[lane]
+        step = np.arange(len(lane)) - np.repeat(np.cumsum(count) - count, count)
+        entered = head[owner] + step + 1                                # the piece after each crossing
+        back = np.conj(own[chosen])[owner]
+        left_side = (back * (left - start[lane])).imag
+        fraction = left_side / (left_side - (back * (right - start[lane])).imag)
+        pieces = int(np.sum(count + 1))
+        triangles = np.empty(pieces, dtype=np.int64)
+        triangles[head], triangles[entered] = sources[chosen, 0].astype(np.int64), triangle
+        begin, finish = np.zeros((pieces, 3)), np.zeros((pieces, 3))
+        begin[head], finish[head + count] = sources[chosen, 1:], targets[chosen, 1:]
+        begin[entered, entry], begin[entered, (entry + 1) % 3] = 1.0 - fraction, fraction
+        exit_corner = self.topo.twin[3 * triangle + entry] % 3                # the crossed edge in the triangle before
+        finish[entered - 1, (exit_corner + 1) % 3], finish[entered - 1, exit_corner] = 1.0 - fraction, fraction
+        stations = np.empty(pieces + len(chosen), dtype=np.complex128)       # each lane's ends and crossings
+        stations[head + np.arange(len(chosen))] = start[chosen]
+        stations[entered + owner] = left + fraction * (right - left)
+        stations[head + count + 1 + np.arange(len(chosen))] = start[chosen] + own[chosen]
+        index = np.arange(pieces) + np.repeat(np.arange(len(chosen)), count + 1)
+        lengths = np.abs(stations[index + 1] - stations[index])
+        unit = own[chosen] / np.abs(own[chosen])
+        corners = mesh.vertices[mesh.triangles[triangles[head]]]
+        along = corners[:, 1] - corners[:, 0]
+        along /= np.linalg.norm(along, axis=1, keepdims=True)
+        direction = unit.real[:, None] * along + unit.imag[:, None] * np.cross(mesh.normal[triangles[head]], along)
+        return [GeodesicPath(triangles[h:h + c + 1].copy(), begin[h:h + c + 1].copy(), finish[h:h + c + 1].copy(),
+                             lengths[h:h + c + 1].copy(), direction[j])
+                for j, (h, c) in enumerate(zip(head.tolist(), count.tolist()))]
 
     def _same_point(self, p, q):
         """Whether two surface points are one position (to 1e-12 of the mesh's size)."""
@@ -1082,6 +1263,13 @@ def _run_starts(values):
     """For each entry, the index where its run of equal consecutive values starts."""
     change = np.concatenate([[True], values[1:] != values[:-1]])
     return np.maximum.accumulate(np.where(change, np.arange(len(values)), 0))
+
+
+def _may_pass_other_side(distance, defect, to_start, to_end, length):
+    """Whether a vertex of angle defect `defect`, at `distance` from a path of `length` and
+    `to_start`, `to_end` from its ends, is close enough for a second geodesic to pass it on its
+    other side (see ShortestPaths._other_classes): within |δ| · a · b / L, with a margin of 1.5."""
+    return distance <= 1.5 * np.abs(defect) * to_start * to_end / np.maximum(length, 1e-300)
 
 
 def _distances_to_polyline(points, polyline):

@@ -329,7 +329,8 @@ class MeshSurface(Space):
 
         The batch is walked along its leading axes with the last one held: the de Casteljau
         engine puts the parameters there, so each path warm-starts from the previous parameter's
-        path of the same pair (see `_guide`)."""
+        path of the same pair (see `_guide`). Those paths are first shot all at once
+        (`_shot_paths`); only the ones not found straight that way are warm-started."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
@@ -340,14 +341,18 @@ class MeshSurface(Space):
         ts = np.broadcast_to(t, batch).reshape(-1, columns)
         previous = [None] * columns
         out = np.empty(xs.shape)
+        shot = self._shot_paths(xs, ys)
         for row in range(xs.shape[0]):
             for column in range(columns):
                 a, b = xs[row, column], ys[row, column]
                 key = (a.tobytes(), b.tobytes())
                 path = self._recent_paths.get(key)
                 if path is None:
-                    self._checkpoint()
-                    path = _keep(self._recent_paths, key, self.path(a, b, self._guide(a, b, previous[column])), self.RECENT_PATHS)
+                    path = shot.get((row, column))
+                    if path is None:
+                        self._checkpoint()
+                        path = self.path(a, b, self._guide(a, b, previous[column]))
+                    _keep(self._recent_paths, key, path, self.RECENT_PATHS)
                 previous[column] = path
                 # Φ_0(x, y) = x and Φ_1(x, y) = y as given, not re-expressed in the path's end
                 # triangles: the next level's paths at t = 0 and 1 are then the remembered ones
@@ -381,20 +386,65 @@ class MeshSurface(Space):
     def _guide(self, a, b, near):
         """A stretch of a path already found that the path from a to b runs close to: `near`,
         the previous parameter's path of the same pair, unless its ends moved more than half
-        its length; else, when b is the end of the path that a was taken from (by Φ_t of the
-        level below, or of the polygon before a subdivision), or a the start of b's, the part
-        of that path between them: a part of a shortest path is the shortest path between its
-        points. Neither: None (a global search)."""
+        its length; else the part of a path that a and b both lie on (`_shared_path`). Neither:
+        None (a global search)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
-            if max(self._gap(a, guide[0]), self._gap(b, guide[2])) <= max(0.5 * near.length, 4.0 * self.typical_edge):
+            if self._close_to(a, b, guide[0], guide[2], near.length):
                 return guide
+        return self._shared_path(a, b)
+
+    def _close_to(self, a, b, start, end, length):
+        """Whether a path from a to b may warm-start from one of `length` from start to end: its
+        ends moved no more than half that length (or four typical edges)."""
+        return max(self._gap(a, start), self._gap(b, end)) <= max(0.5 * length, 4.0 * self.typical_edge)
+
+    def _shared_path(self, a, b):
+        """When b is the end of the path that a was taken from (by Φ_t of the level below, or of
+        the polygon before a subdivision), or a the start of b's, the part of that path between
+        them (a stretch, see GeodesicPath.stretch): a part of a shortest path is the shortest
+        path between its points. Else None."""
         first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
         if first is not None and first[2][1] == b.tobytes():
             return first[0].stretch(first[1], 1.0)
         if second is not None and second[2][0] == a.tobytes():
             return second[0].stretch(0.0, second[1])
         return None
+
+    def _shot_paths(self, xs, ys):
+        """Straight shortest paths for the pairs (rows × columns of surface points) that would be
+        warm-started from the previous row's path, found all at once (`ShortestPaths.shoot`):
+        {(row, column): path}. A pair is shot when its path is not remembered or asked for in an
+        earlier row, is not part of a path found before (`_shared_path`: that one is exact), both
+        its ends lie inside
+        triangles of one component, and its ends lie as close to the previous row's as
+        `_close_to` asks, with that pair's chord for the length (no longer than its path).
+        Pairs not found straight are left to the warm start."""
+        rows, columns = xs.shape[:2]
+        if rows < 2:
+            return {}
+        here, there = self.positions(xs), self.positions(ys)
+        triangle, target = xs[..., 0].astype(np.int64), ys[..., 0].astype(np.int64)
+        chord = np.linalg.norm(there - here, axis=-1)
+        moved = np.maximum(np.linalg.norm(here[1:] - here[:-1], axis=-1), np.linalg.norm(there[1:] - there[:-1], axis=-1))
+        near = moved <= np.maximum(0.5 * chord[:-1], 4.0 * self.typical_edge)
+        inside = (np.count_nonzero(xs[..., 1:] > 0, axis=-1) == 3) & (np.count_nonzero(ys[..., 1:] > 0, axis=-1) == 3)
+        candidates = near & inside[1:] & (self.component[triangle] == self.component[target])[1:] & \
+            np.any(self.normal[triangle] != 0, axis=-1)[1:]
+        seen = {(a.tobytes(), b.tobytes()) for a, b in zip(xs[0], ys[0])}
+        lanes = []
+        for row, column in zip(*(index.tolist() for index in np.nonzero(candidates))):
+            a, b = xs[row + 1, column], ys[row + 1, column]
+            key = (a.tobytes(), b.tobytes())
+            if key not in seen and key not in self._recent_paths and self._shared_path(a, b) is None:
+                lanes.append((row + 1, column))
+            seen.add(key)
+        if not lanes:
+            return {}
+        self._checkpoint()
+        where = tuple(np.array(lanes).T)
+        found = self.shortest_paths.shoot(xs[where], ys[where])
+        return {lane: path for lane, path in zip(lanes, found) if path is not None}
 
     def _gap(self, p, q):
         return float(np.linalg.norm(self.positions(p) - self.positions(q)))

@@ -56,19 +56,21 @@ def test_subdivision_traces_the_same_curve_closely(sphere, controls):
 def test_phi_gives_its_end_points_as_given(sphere, controls):
     """Φ_0(x, y) = x and Φ_1(x, y) = y bit for bit (not re-expressed in the path's end triangles),
     so a cubic searches globally only for its three control-polygon legs, and the levels above
-    reuse those at t = 0 and 1: 2 + 1 new paths per inner parameter, each warm-started."""
+    reuse those at t = 0 and 1: 2 + 1 new paths per inner parameter, each warm-started or shot
+    with the others of its level."""
     sphere.forget_paths()
     ends = sphere.geodesic(controls[:-1], controls[1:], np.array([[0.0], [1.0]]))
     assert ends[0].tobytes() == controls[:-1].tobytes() and ends[1].tobytes() == controls[1:].tobytes()
-    searched, search = [], type(sphere.shortest_paths).path
     shortest = sphere.shortest_paths
+    searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
     shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+    shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
     try:
         sphere.forget_paths()
         mf.bezier(sphere.geodesic, controls, T)
     finally:
-        del shortest.path
-    assert sum(searched) == 3 and len(searched) == 3 + 3 * (len(T) - 2)
+        del shortest.path, shortest.shoot
+    assert sum(searched) == 3 and len(searched) + sum(shot) == 3 + 3 * (len(T) - 2) and sum(shot) > 0
 
 
 def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
@@ -85,23 +87,31 @@ def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
     assert part.length == pytest.approx(sphere.path(middle, y).length, rel=1e-12)
 
 
-def test_warm_started_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
-    """Every path that a curve warm-starts from a nearby one (direct evaluation and subdivision)
-    is as short as a fresh global search between the same points, to 1e-4 (a warm start tries no
-    other side of the mesh's cone vertices). Before, a warm start joined to a short guide could
-    come back to a triangle and hold the path round a vertex: up to 3.8 times too long here."""
+def test_warm_started_and_shot_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
+    """Every path that a curve finds without a global search (direct evaluation and subdivision),
+    warm-started from a nearby one or shot with the others of its level, is as short as a fresh
+    global search between the same points, to 1e-4 (neither tries the other side of the mesh's
+    cone vertices). Before, a warm start joined to a short guide could come back to a triangle
+    and hold the path round a vertex: up to 3.8 times too long here."""
     sphere = MeshSurface(*icosphere(4))
     centre = np.array([0.3, 0.5, 0.8])
     points = centre / np.linalg.norm(centre) + 0.25 * np.random.default_rng(5).normal(size=(4, 3))
     controls, _ = sphere.closest_points(points)
     shortest = sphere.shortest_paths
-    search, walk = type(shortest).path, type(shortest)._straight_sleeve
-    ratios, walked = [], []
+    search, walk, shoot = type(shortest).path, type(shortest)._straight_sleeve, type(shortest).shoot
+    ratios = {"warm": [], "shot": []}
+    walked = []
 
     def path(a, b, guide=None):
         found = search(shortest, a, b, guide)
         if guide is not None:
-            ratios.append(found.length / search(shortest, a, b).length)
+            ratios["warm"].append(found.length / search(shortest, a, b).length)
+        return found
+
+    def shot(sources, targets):
+        found = shoot(shortest, sources, targets)
+        ratios["shot"].extend(p.length / search(shortest, a, b).length
+                              for a, b, p in zip(sources, targets, found) if p is not None)
         return found
 
     def straight_sleeve(*args):
@@ -109,15 +119,16 @@ def test_warm_started_paths_are_as_short_as_a_global_search_on_a_smooth_sphere()
         walked.append(sleeve is not None)
         return sleeve
 
-    shortest.path, shortest._straight_sleeve = path, straight_sleeve
+    shortest.path, shortest._straight_sleeve, shortest.shoot = path, straight_sleeve, shot
     try:
         mf.trace_by_subdivision(sphere.geodesic, controls, 5)
         sphere.forget_paths()
         mf.bezier(sphere.geodesic, controls, np.linspace(0, 1, 33))
     finally:
-        del shortest.path, shortest._straight_sleeve
-    assert len(ratios) > 200 and sum(walked) > 20, (len(ratios), sum(walked))
-    assert max(ratios) < 1 + 1e-4
+        del shortest.path, shortest._straight_sleeve, shortest.shoot
+    counts = {kind: len(found) for kind, found in ratios.items()}
+    assert counts["warm"] > 50 and counts["shot"] > 100 and sum(walked) > 20, (counts, sum(walked))
+    assert max(ratios["warm"] + ratios["shot"]) < 1 + 1e-4
 
 
 def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):

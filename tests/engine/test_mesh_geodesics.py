@@ -8,7 +8,7 @@ import pytest
 
 import manifolds as mf
 from manifolds.mesh import MeshSurface, ShortestPaths
-from meshes import bumpy_patch, noisy, torus
+from meshes import bumpy_patch, icosphere, noisy, torus
 
 DATA = os.path.join(os.path.dirname(__file__), "..", "data")
 
@@ -42,7 +42,7 @@ def check_pieces(mesh, path):
         assert bary.min() >= -1e-12 and np.abs(bary.sum(axis=1) - 1).max() < 1e-12
     ends = mesh.positions(np.concatenate([path.triangles[:, None], path.end], axis=1))
     starts = mesh.positions(np.concatenate([path.triangles[:, None], path.start], axis=1))
-    assert np.abs(ends[:-1] - starts[1:]).max() < 1e-9 * max(1.0, mesh.scale)
+    assert np.abs(ends[:-1] - starts[1:]).max(initial=0.0) < 1e-9 * max(1.0, mesh.scale)
 
 
 def test_planar_path_is_the_straight_segment():
@@ -130,7 +130,6 @@ def _bend_angles(paths, source, target):
 def test_paths_pass_vertices_only_where_both_angles_are_at_least_pi():
     """On a noisy sphere every vertex is a cone or a saddle: a locally shortest path never runs
     through a cone vertex and passes a saddle on its long side only."""
-    from meshes import icosphere
     vertices, faces = icosphere(3)
     mesh = MeshSurface(noisy(vertices, 0.02), faces)
     paths = ShortestPaths(mesh)
@@ -202,6 +201,62 @@ def test_a_walk_aimed_off_walks_again_along_its_own_unfolding():
             assert line[0] == pytest.approx(exact, rel=1e-12) and len(line[4]) == 2
     assert outcomes.count(("edge", True)) >= 2 and outcomes.count(("past", True)) >= 2
     assert ("edge", False) not in outcomes and ("past", False) in outcomes       # too far beside
+
+
+def test_shooting_many_pairs_at_once_finds_the_straight_segments_of_a_plane():
+    """On a planar grid every pair of points inside triangles is joined by a straight segment
+    through no vertex (almost surely): shot all at once, each path is that segment, through the
+    triangles a global search crosses, its pieces meeting edge to edge; a pair inside one
+    triangle is a single piece."""
+    vertices, triangles = grid(n=12)
+    mesh = MeshSurface(vertices, triangles=triangles)
+    shortest = mesh.shortest_paths
+    rng = np.random.default_rng(31)
+    triangle = rng.integers(len(mesh.triangles), size=(40, 2))
+    triangle[-1, 1] = triangle[-1, 0]
+    ends = mesh.surface_points(triangle.ravel(), rng.dirichlet([2, 2, 2], size=80)).reshape(40, 2, 4)
+    found = shortest.shoot(ends[:, 0], ends[:, 1])
+    assert all(path is not None for path in found)
+    for (a, b), path in zip(ends, found):
+        exact = shortest.path(a, b)
+        assert path.length == pytest.approx(math.dist(*mesh.positions(np.stack([a, b]))), rel=1e-12)
+        assert path.triangles.tolist() == exact.triangles.tolist() and path.bends == 0
+        assert np.abs(mesh.positions(path.point_at(0.3)) - mesh.positions(exact.point_at(0.3))).max() < 1e-13
+        assert np.abs(path.first_direction - exact.first_direction).max() < 1e-12
+        check_pieces(mesh, path)
+    assert len(found[-1].triangles) == 1
+
+
+def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
+    """On a coarse icosphere the chord is a rough aim: the second and third walks, aimed along
+    the segment in the first walk's own unfolding, find more straight paths than one walk
+    alone. Each path shot is the global search's (lengths to 1e-12, the same triangles): one
+    with a vertex beside it that another geodesic may pass the other way is left to the search
+    (here four of the straight ones are longer than the search's, by up to 6e-5). A pair
+    across the reflex corner of an L-shaped plate has no straight path: None, where the
+    search bends round the corner; so has a pair on two components."""
+    mesh = MeshSurface(*icosphere(3))
+    shortest = mesh.shortest_paths
+    rng = np.random.default_rng(8)
+    sources = mesh.random(rng, 60)
+    towards = mesh.positions(sources) + 0.9 * rng.normal(size=(60, 3))
+    targets, _ = mesh.closest_points(towards / np.linalg.norm(towards, axis=1, keepdims=True))
+    found = shortest.shoot(sources, targets)
+    once = shortest.shoot(sources, targets, retries=0)
+    hits = [k for k, path in enumerate(found) if path is not None]
+    assert len(hits) > sum(path is not None for path in once) and len(hits) > 30
+    for k in hits:
+        exact = shortest.path(sources[k], targets[k])
+        assert found[k].length == pytest.approx(exact.length, rel=1e-12)
+        assert found[k].triangles.tolist() == exact.triangles.tolist()
+        check_pieces(mesh, found[k])
+    plate = MeshSurface(*grid(8, 1.0, keep=lambda i, j: i < 4 or j < 4))
+    (a, b), _ = plate.closest_points([[0.9, 0.1, 0], [0.1, 0.9, 0]])
+    assert plate.shortest_paths.shoot(a[None], b[None]) == [None] and plate.path(a, b).bends == 1
+    vertices, triangles = grid(n=2)
+    apart = MeshSurface(np.concatenate([vertices, vertices + [3.0, 0, 0]]), np.concatenate([triangles, triangles + 9]))
+    (a, b), _ = apart.closest_points([[0.3, 0.6, 0], [3.4, 0.2, 0]])
+    assert apart.shortest_paths.shoot(a[None], b[None]) == [None]
 
 
 def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
