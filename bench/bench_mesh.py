@@ -73,6 +73,22 @@ def measure(function, memory=True):
     return result, seconds, peak
 
 
+def control_polygon(mesh, start, rng, step=0.2):
+    """Four control points (surface points) from `start`, each `step` (a tenth of the unit
+    sphere's size) from the one before, the polygon turning by up to 60° at each: steps along the
+    sphere's tangent plane, each end projected onto the mesh."""
+    points = [start]
+    heading = rng.normal(size=3)
+    for _ in range(3):
+        radial = points[-1] / np.linalg.norm(points[-1])
+        heading -= (heading @ radial) * radial
+        heading /= np.linalg.norm(heading)
+        points.append(mesh.positions(mesh.closest_points(points[-1] + step * heading)[0][0]))
+        angle = rng.uniform(-np.pi / 3, np.pi / 3)
+        heading = np.cos(angle) * heading + np.sin(angle) * np.cross(radial, heading)
+    return mesh.closest_points(np.array(points))[0]
+
+
 def polyline_length(points):
     return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
 
@@ -131,16 +147,19 @@ def main(argv=None):
             tangent = mesh.log(start, mesh.at_vertices(np.array([near_vertex]))[0])
             _, seconds, memory = measure(lambda: mesh.exp(start, tangent))
             row(name, "exp trace (length 0.2)", seconds, memory)
-            around = vertices[start_vertex] + 0.2 * rng.normal(size=(4, 3))
-            controls, _ = mesh.closest_points(around)
-            t = np.linspace(0, 1, 128)
-            # each curve starts with no remembered paths (in both the timed and the traced run)
-            _, seconds, memory = measure(lambda: (mesh.forget_paths(),
-                                                  mf.bezier(mesh.geodesic, controls, t)))
-            row(name, "cubic, 128 samples, direct", seconds, memory)
-            _, seconds, memory = measure(lambda: (mesh.forget_paths(),
-                                                  mf.trace_by_subdivision(mesh.geodesic, controls, 7)))
-            row(name, "cubic, 129 points, subdivision", seconds, memory)
+            # the issue's cubic: control points a tenth of the size apart; and, as in the tables
+            # before, points scattered round the start (its legs 0.16 to 0.65 on the icosphere)
+            scattered = vertices[start_vertex] + 0.2 * rng.normal(size=(4, 3))
+            for label, controls in (("", control_polygon(mesh, vertices[start_vertex], rng)),
+                                    (", scattered controls", mesh.closest_points(scattered)[0])):
+                t = np.linspace(0, 1, 128)
+                # each curve starts with no remembered paths (in both the timed and the traced run)
+                _, seconds, memory = measure(lambda: (mesh.forget_paths(),
+                                                      mf.bezier(mesh.geodesic, controls, t)))
+                row(name, f"cubic, 128 samples, direct{label}", seconds, memory)
+                _, seconds, memory = measure(lambda: (mesh.forget_paths(),
+                                                      mf.trace_by_subdivision(mesh.geodesic, controls, 7)))
+                row(name, f"cubic, 129 points, subdivision{label}", seconds, memory)
 
 
 if __name__ == "__main__":

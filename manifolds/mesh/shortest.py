@@ -25,6 +25,9 @@ from .topology import stable_sort
 ANGLE_SLACK = 1e-9
 #: How many triangles a walk that ran past its target may pass beside it and be walked again.
 REJOIN_REACH = 8
+#: For how many vertices the graph searches of one path keep their steps for each other (about
+#: 2 KB each: a far pair's search expands most of the mesh).
+SHARED_STEPS = 8192
 
 
 @dataclass
@@ -195,9 +198,9 @@ class ShortestPaths:
         the target's, with the straight-line distance to the target as its bound, not crossing
         the triangles in `blocked` (a boolean mask). Returns the vertices and, per step, a
         half-edge holding its edge (in an open triangle), or −1 − h for the diagonal across
-        half-edge h from the corner opposite it. `steps_from`, a dict, keeps each expanded
-        vertex's steps for the next search between the same points (the routes round the
-        first one's middle expand mostly the same vertices).
+        half-edge h from the corner opposite it. `steps_from`, a dict, keeps the steps of
+        expanded vertices (the first SHARED_STEPS) for the next search between the same points
+        (the routes round the first one's middle expand mostly the same vertices).
 
         Pure Python on purpose: a path between nearby points expands a few hundred vertices,
         where a heap beats vectorised rounds. The diagonals bring the graph's distances closer
@@ -239,7 +242,7 @@ class ShortestPaths:
                 steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
                 steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
                 steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
-                if steps_from is not None:
+                if steps_from is not None and len(steps_from) < SHARED_STEPS:
                     steps_from[vertex] = steps
             for end, step, length in steps:
                 through = reached + length
