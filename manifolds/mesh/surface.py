@@ -386,13 +386,13 @@ class MeshSurface(Space):
     def _guide(self, a, b, near):
         """A stretch of a path already found that the path from a to b runs close to: `near`,
         the previous parameter's path of the same pair, unless its ends moved more than half
-        its length; else the part of a path that a and b both lie on (`_shared_path`). Neither:
-        None (a global search)."""
+        its length; else the part of a path that a and b both lie on (`_shared_path`), or the
+        corner of two paths that they lie on (`_corner`). None of these: None (a global search)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
             if self._close_to(a, b, guide[0], guide[2], near.length):
                 return guide
-        return self._shared_path(a, b)
+        return self._shared_path(a, b) or self._corner(a, b)
 
     def _close_to(self, a, b, start, end, length):
         """Whether a path from a to b may warm-start from one of `length` from start to end: its
@@ -410,6 +410,18 @@ class MeshSurface(Space):
         if second is not None and second[2][0] == a.tobytes():
             return second[0].stretch(0.0, second[1])
         return None
+
+    def _corner(self, a, b):
+        """When a was taken from a path that ends where b's path starts (Φ_t of two legs of the
+        level below, which meet at a point of the polygon), those two paths from a to b as one
+        guide (see ShortestPaths.path) that turns a corner there. Else None."""
+        first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
+        if first is None or second is None or first[2][1] != second[2][0]:
+            return None
+        start, before, _, straight_before, _ = first[0].stretch(first[1], 1.0)
+        _, after, end, straight_after, _ = second[0].stretch(0.0, second[1])
+        triangles = self.shortest_paths.joined(before, after)
+        return None if triangles is None else (start, triangles, end, straight_before and straight_after, False)
 
     def _shot_paths(self, xs, ys):
         """Straight shortest paths for the pairs (rows × columns of surface points) that would be

@@ -87,6 +87,27 @@ def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
     assert part.length == pytest.approx(sphere.path(middle, y).length, rel=1e-12)
 
 
+def test_a_path_between_two_legs_turns_their_corner_and_needs_no_global_search(sphere, controls):
+    """Φ_t(x, y) and Φ_t(y, z) lie on two legs that meet at y: the path between them is guided
+    by the two legs joined at that corner (and walked straight across it), as short as a global
+    search; so a subdivision searches globally only for the control polygon's three legs."""
+    sphere.forget_paths()
+    x, y, z = controls[:3]
+    a, b = sphere.geodesic(x, y, 0.4), sphere.geodesic(y, z, 0.6)
+    corner = sphere._corner(a, b)
+    assert corner is not None and corner[4] is False
+    assert sphere.path(a, b, corner).length == pytest.approx(sphere.path(a, b).length, rel=1e-12)
+    shortest = sphere.shortest_paths
+    searched, search = [], type(shortest).path
+    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+    try:
+        sphere.forget_paths()
+        mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+    finally:
+        del shortest.path
+    assert sum(searched) == 3 and len(searched) > 20
+
+
 def test_warm_started_and_shot_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
     """Every path that a curve finds without a global search (direct evaluation and subdivision),
     warm-started from a nearby one or shot with the others of its level, is as short as a fresh
