@@ -23,8 +23,7 @@ from .topology import stable_sort
 
 #: Angles (radians) within this of π count as π when deciding whether a bend is locally shortest.
 ANGLE_SLACK = 1e-9
-#: How many triangles a walk that ran past its target may pass beside it and be walked again
-#: (and how far apart two runs of triangles may end and start to be joined).
+#: How many triangles a walk that ran past its target may pass beside it and be walked again.
 REJOIN_REACH = 8
 #: For how many vertices the graph searches of one path keep their steps for each other (about
 #: 2 KB each: a far pair's search expands most of the mesh).
@@ -62,11 +61,10 @@ class GeodesicPath:
     def stretch(self, low, high):
         """The part between arc-length fractions low ≤ high, as a guide for a nearby path:
         (its first surface point, its triangles, its last surface point, whether the whole path
-        is straight in its unfolding: it passes no vertex, and True: the line between its two
-        points runs along it, see ShortestPaths.path)."""
+        is straight in its unfolding: it passes no vertex)."""
         first, last = self._piece_at(low)[0], self._piece_at(high)[0]
         return (self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high),
-                self.bends == 0, True)
+                self.bends == 0)
 
     @cached_property
     def _cumulative(self):
@@ -370,17 +368,6 @@ class ShortestPaths:
             if not frontier:
                 break
         return self.initial_sleeve(source, target) if search else None
-
-    def joined(self, before, after):
-        """Two runs of triangles as one, the last of `before` joined to the first of `after` by
-        the fewest triangles between them (none when they are the same triangle; the two paths
-        of a corner can end and start in different triangles round a vertex or an edge), or
-        None if they lie more than REJOIN_REACH triangles apart."""
-        if before[-1] == after[0]:
-            return before + after[1:]
-        middle = [1.0 / 3.0] * 3
-        bridge = self._nearby_sleeve([before[-1], *middle], [after[0], *middle], reach=REJOIN_REACH, search=False)
-        return None if bridge is None else before + bridge[1:-1] + after
 
     # -- unfolding and the funnel ----------------------------------------------------------------
     def _shared_half_edges(self, sleeve):
@@ -726,24 +713,21 @@ class ShortestPaths:
         `guide`, a stretch of a path found before that this one runs close to (see
         GeodesicPath.stretch), warm-starts the search: its sleeve, joined to the new end points
         by the fewest triangles, replaces the global graph search and the tries of other routes
-        (for curves sampled densely, where each path is close to one already found). A guide
-        whose last item is False does not hold the line between its ends (two stretches that
-        meet at a corner): that line is walked first."""
+        (for curves sampled densely, where each path is close to one already found)."""
         mesh = self.mesh
         source, target = np.asarray(source, dtype=np.float64), np.asarray(target, dtype=np.float64)
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
         if guide is not None:
-            start, triangles, end, straight, held = guide
+            start, triangles, end, straight = guide
             head, tail = self._nearby_sleeve(source, start), self._nearby_sleeve(end, target)
             sleeve = head + triangles[1:] + tail[1:]
             # a straight guide whose ends moved may walk the new line (a guide between the same
             # points, a part of a path, holds its line already); it walks at once when an end
-            # left the guide's end triangle, or the guide turns a corner, where the line mostly
-            # leaves the joined sleeve
-            walk = straight and not (held and self._same_point(source, start) and self._same_point(target, end))
+            # left the guide's end triangle, where the line mostly leaves the joined sleeve
+            walk = straight and not (self._same_point(source, start) and self._same_point(target, end))
             best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk,
-                                          walk_first=len(head) > 1 or len(tail) > 1 or not held)
+                                          walk_first=len(head) > 1 or len(tail) > 1)
         else:
             best = self._global(source, target)
         _, sleeve, corners, portals, path, source, target = best
@@ -837,13 +821,38 @@ class ShortestPaths:
                 weights[j, np.argmax(corners == left_vertex[:, None], axis=1)] = 1.0 - fraction
                 weights[j, np.argmax(corners == right_vertex[:, None], axis=1)] = fraction
         lengths = np.linalg.norm(np.diff(stations, axis=0), axis=1)
+        sleeve = np.array(sleeve)
+        return GeodesicPath(sleeve, starts, ends, lengths, self._first_direction(sleeve, starts, ends, lengths),
+                            bends=len(path) - 2)
+
+    def _first_direction(self, triangles, starts, ends, lengths):
+        """The unit 3D direction of a path's first piece of nonzero length (see GeodesicPath)."""
         nonzero = np.flatnonzero(lengths > 0)
         k = int(nonzero[0]) if len(nonzero) else 0
-        frame = mesh.vertices[mesh.triangles[sleeve[k]]]
-        direction = (ends[k] - starts[k]) @ frame
+        direction = (ends[k] - starts[k]) @ self.mesh.vertices[self.mesh.triangles[triangles[k]]]
         norm = np.linalg.norm(direction)
-        return GeodesicPath(np.array(sleeve), starts, ends, lengths,
-                            direction / norm if norm > 0 else direction, bends=len(path) - 2)
+        return direction / norm if norm > 0 else direction
+
+    def part(self, path, low, high):
+        """The part of `path` (a GeodesicPath) between arc-length fractions low ≤ high, as a path
+        of its own: a part of a shortest path is the shortest path between its points."""
+        first, at_first = path._piece_at(low)
+        last, at_last = path._piece_at(high)
+        pieces = slice(first, last + 1)
+        triangles, starts, ends = path.triangles[pieces].copy(), path.start[pieces].copy(), path.end[pieces].copy()
+        lengths = path.lengths[pieces].copy()
+        starts[0] = (1.0 - at_first) * path.start[first] + at_first * path.end[first]
+        ends[-1] = (1.0 - at_last) * path.start[last] + at_last * path.end[last]
+        if first == last:
+            lengths[0] *= at_last - at_first
+        else:
+            lengths[0] *= 1.0 - at_first
+            lengths[-1] *= at_last
+        # it passes a vertex where pieces end at one (a run of them, round the vertex's fan)
+        at_vertex = np.max(ends[:-1], axis=1) >= 1.0
+        bends = int(np.count_nonzero(at_vertex[1:] & ~at_vertex[:-1])) + int(at_vertex[:1].sum())
+        return GeodesicPath(triangles, starts, ends, lengths, self._first_direction(triangles, starts, ends, lengths),
+                            bends=bends)
 
     # -- many straight paths at once -------------------------------------------------------------
     def shoot(self, sources, targets, retries=2):

@@ -330,7 +330,8 @@ class MeshSurface(Space):
         The batch is walked along its leading axes with the last one held: the de Casteljau
         engine puts the parameters there, so each path warm-starts from the previous parameter's
         path of the same pair (see `_guide`). Those paths are first shot all at once
-        (`_shot_paths`); only the ones not found straight that way are warm-started."""
+        (`_shot_paths`); only the ones not found straight that way are warm-started. A pair that
+        lies on a path found before takes that path's part between them."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
@@ -349,7 +350,10 @@ class MeshSurface(Space):
                 path = self._recent_paths.get(key)
                 if path is None:
                     path = shot.get((row, column))
-                    if path is None:
+                    shared = self._shared_path(a, b) if path is None else None
+                    if shared is not None:
+                        path = self.shortest_paths.part(*shared)
+                    elif path is None:
                         self._checkpoint()
                         path = self.path(a, b, self._guide(a, b, previous[column]))
                     _keep(self._recent_paths, key, path, self.RECENT_PATHS)
@@ -386,13 +390,13 @@ class MeshSurface(Space):
     def _guide(self, a, b, near):
         """A stretch of a path already found that the path from a to b runs close to: `near`,
         the previous parameter's path of the same pair, unless its ends moved more than half
-        its length; else the part of a path that a and b both lie on (`_shared_path`), or the
-        corner of two paths that they lie on (`_corner`). None of these: None (a global search)."""
+        its length; else None (a global search). A pair that lies on one path found before is
+        that path's part (`_shared_path`)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
             if self._close_to(a, b, guide[0], guide[2], near.length):
                 return guide
-        return self._shared_path(a, b) or self._corner(a, b)
+        return None
 
     def _close_to(self, a, b, start, end, length):
         """Whether a path from a to b may warm-start from one of `length` from start to end: its
@@ -401,55 +405,46 @@ class MeshSurface(Space):
 
     def _shared_path(self, a, b):
         """When b is the end of the path that a was taken from (by Φ_t of the level below, or of
-        the polygon before a subdivision), or a the start of b's, the part of that path between
-        them (a stretch, see GeodesicPath.stretch): a part of a shortest path is the shortest
-        path between its points. Else None."""
+        the polygon before a subdivision), or a the start of b's: that path and the arc-length
+        fractions of a and b on it (a part of a shortest path is the shortest path between its
+        points, see ShortestPaths.part). Else None."""
         first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
         if first is not None and first[2][1] == b.tobytes():
-            return first[0].stretch(first[1], 1.0)
+            return first[0], first[1], 1.0
         if second is not None and second[2][0] == a.tobytes():
-            return second[0].stretch(0.0, second[1])
+            return second[0], 0.0, second[1]
         return None
 
-    def _corner(self, a, b):
-        """When a was taken from a path that ends where b's path starts (Φ_t of two legs of the
-        level below, which meet at a point of the polygon), those two paths from a to b as one
-        guide (see ShortestPaths.path) that turns a corner there. Else None."""
+    def _on_two_legs(self, a, b):
+        """Whether a was taken from a path that ends where b's path starts: Φ_t of two legs of
+        the level below, which meet at a point of its polygon (the pairs of a subdivision)."""
         first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
-        if first is None or second is None or first[2][1] != second[2][0]:
-            return None
-        start, before, _, straight_before, _ = first[0].stretch(first[1], 1.0)
-        _, after, end, straight_after, _ = second[0].stretch(0.0, second[1])
-        triangles = self.shortest_paths.joined(before, after)
-        return None if triangles is None else (start, triangles, end, straight_before and straight_after, False)
+        return first is not None and second is not None and first[2][1] == second[2][0]
 
     def _shot_paths(self, xs, ys):
-        """Straight shortest paths for the pairs (rows × columns of surface points) that would be
-        warm-started from the previous row's path, found all at once (`ShortestPaths.shoot`):
-        {(row, column): path}. A pair is shot when its path is not remembered or asked for in an
-        earlier row, is not part of a path found before (`_shared_path`: that one is exact), both
-        its ends lie inside
-        triangles of one component, and its ends lie as close to the previous row's as
-        `_close_to` asks, with that pair's chord for the length (no longer than its path).
-        Pairs not found straight are left to the warm start."""
-        rows, columns = xs.shape[:2]
-        if rows < 2:
-            return {}
+        """Straight shortest paths for pairs (rows × columns of surface points) found all at once
+        (`ShortestPaths.shoot`): {(row, column): path}. A pair is shot when its path is not
+        remembered or asked for before it, is not part of a path found before (`_shared_path`:
+        that one is exact), both its ends lie inside triangles of one component, and it is
+        local: it would warm-start from the previous row's path (its ends as close to that
+        row's as `_close_to` asks, with that row's chord for the length, no longer than its
+        path), or it lies on two legs that meet (`_on_two_legs`). Pairs not found straight are
+        left to the warm start, or the global search."""
         here, there = self.positions(xs), self.positions(ys)
         triangle, target = xs[..., 0].astype(np.int64), ys[..., 0].astype(np.int64)
         chord = np.linalg.norm(there - here, axis=-1)
         moved = np.maximum(np.linalg.norm(here[1:] - here[:-1], axis=-1), np.linalg.norm(there[1:] - there[:-1], axis=-1))
-        near = moved <= np.maximum(0.5 * chord[:-1], 4.0 * self.typical_edge)
+        near = np.zeros(xs.shape[:2], dtype=bool)
+        near[1:] = moved <= np.maximum(0.5 * chord[:-1], 4.0 * self.typical_edge)
         inside = (np.count_nonzero(xs[..., 1:] > 0, axis=-1) == 3) & (np.count_nonzero(ys[..., 1:] > 0, axis=-1) == 3)
-        candidates = near & inside[1:] & (self.component[triangle] == self.component[target])[1:] & \
-            np.any(self.normal[triangle] != 0, axis=-1)[1:]
-        seen = {(a.tobytes(), b.tobytes()) for a, b in zip(xs[0], ys[0])}
-        lanes = []
+        candidates = inside & (self.component[triangle] == self.component[target]) & np.any(self.normal[triangle] != 0, axis=-1)
+        seen, lanes = set(), []
         for row, column in zip(*(index.tolist() for index in np.nonzero(candidates))):
-            a, b = xs[row + 1, column], ys[row + 1, column]
+            a, b = xs[row, column], ys[row, column]
             key = (a.tobytes(), b.tobytes())
-            if key not in seen and key not in self._recent_paths and self._shared_path(a, b) is None:
-                lanes.append((row + 1, column))
+            if key not in seen and key not in self._recent_paths and self._shared_path(a, b) is None and \
+                    (near[row, column] or self._on_two_legs(a, b)):
+                lanes.append((row, column))
             seen.add(key)
         if not lanes:
             return {}

@@ -73,54 +73,67 @@ def test_phi_gives_its_end_points_as_given(sphere, controls):
     assert sum(searched) == 3 and len(searched) + sum(shot) == 3 + 3 * (len(T) - 2) and sum(shot) > 0
 
 
-def test_a_part_of_a_shortest_path_is_found_along_it(sphere, controls):
-    """The path from Φ_t(x, y) to y follows the path from x to y (guided by it, no global search):
-    its length is (1 − t) times the whole, and a fresh global search agrees."""
+def test_a_part_of_a_shortest_path_is_taken_from_it(sphere, controls):
+    """The path from Φ_t(x, y) to y, and from x to Φ_t(x, y), is the part of the path from x to
+    y (no search): its length is (1 − t), or t, times the whole, a fresh global search agrees,
+    its pieces meet, and it starts along the whole path's direction there."""
     sphere.forget_paths()
     x, y = controls[0], controls[2]
     whole = sphere.path(x, y)
     middle = sphere.geodesic(x, y, 0.3)
-    guide = sphere._guide(middle, y, None)
-    assert guide is not None
-    part = sphere.path(middle, y, guide)
-    assert part.length == pytest.approx(0.7 * whole.length, rel=1e-9)
-    assert part.length == pytest.approx(sphere.path(middle, y).length, rel=1e-12)
+    for a, b, share in ((middle, y, 0.7), (x, middle, 0.3)):
+        shared = sphere._shared_path(a, b)
+        assert shared is not None and shared[0] is sphere._recent_paths[(x.tobytes(), y.tobytes())]
+        part = sphere.shortest_paths.part(*shared)
+        assert part.length == pytest.approx(share * whole.length, rel=1e-12)
+        assert part.length == pytest.approx(sphere.path(a, b).length, rel=1e-12)
+        assert np.abs(sphere.positions(part.point_at(0.0)) - sphere.positions(a)).max() < 1e-12
+        assert np.abs(sphere.positions(part.point_at(1.0)) - sphere.positions(b)).max() < 1e-12
+        ends = sphere.positions(np.concatenate([part.triangles[:, None], part.end], axis=1))
+        starts = sphere.positions(np.concatenate([part.triangles[:, None], part.start], axis=1))
+        assert np.abs(ends[:-1] - starts[1:]).max(initial=0.0) < 1e-12
+        assert part.bends == whole.bends == 0
+    assert np.abs(sphere.shortest_paths.part(whole, 0.0, 0.5).first_direction - whole.first_direction).max() < 1e-12
 
 
-def test_a_path_between_two_legs_turns_their_corner_and_needs_no_global_search(sphere, controls):
-    """Φ_t(x, y) and Φ_t(y, z) lie on two legs that meet at y: the path between them is guided
-    by the two legs joined at that corner (and walked straight across it), as short as a global
-    search; so a subdivision searches globally only for the control polygon's three legs."""
-    sphere.forget_paths()
-    x, y, z = controls[:3]
-    a, b = sphere.geodesic(x, y, 0.4), sphere.geodesic(y, z, 0.6)
-    corner = sphere._corner(a, b)
-    assert corner is not None and corner[4] is False
-    assert sphere.path(a, b, corner).length == pytest.approx(sphere.path(a, b).length, rel=1e-12)
+def test_a_subdivision_on_a_smooth_sphere_searches_only_for_the_control_polygon(sphere, controls):
+    """A subdivision's new pairs lie on one leg of the polygon before (its part) or on two legs
+    that meet, local pairs that are shot together: on a smooth sphere nearly all are found
+    straight, so little besides the control polygon's three legs is searched for; the curve is
+    the one found with a global search for every pair on two legs, to 1e-12."""
     shortest = sphere.shortest_paths
-    searched, search = [], type(shortest).path
+    searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
     shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+    shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
     try:
         sphere.forget_paths()
-        mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+        traced = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
     finally:
-        del shortest.path
-    assert sum(searched) == 3 and len(searched) > 20
+        del shortest.path, shortest.shoot
+    assert sum(shot) > 30 and sum(searched) - 3 <= 0.05 * len(shot), (sum(shot), len(shot), sum(searched))
+    shortest.shoot = lambda a, b: [None] * len(a)
+    try:
+        sphere.forget_paths()
+        searched_everywhere = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+    finally:
+        del shortest.shoot
+    assert np.abs(positions(sphere, traced) - positions(sphere, searched_everywhere)).max() < 1e-12
 
 
 def test_warm_started_and_shot_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
     """Every path that a curve finds without a global search (direct evaluation and subdivision),
-    warm-started from a nearby one or shot with the others of its level, is as short as a fresh
-    global search between the same points, to 1e-4 (neither tries the other side of the mesh's
-    cone vertices). Before, a warm start joined to a short guide could come back to a triangle
-    and hold the path round a vertex: up to 3.8 times too long here."""
+    warm-started from a nearby one, shot with the others of its level, or taken as a part of
+    one found before, is as short as a fresh global search between the same points, to 1e-4
+    (none tries the other side of the mesh's cone vertices). Before, a warm start joined to a
+    short guide could come back to a triangle and hold the path round a vertex: up to 3.8 times
+    too long here."""
     sphere = MeshSurface(*icosphere(4))
     centre = np.array([0.3, 0.5, 0.8])
     points = centre / np.linalg.norm(centre) + 0.25 * np.random.default_rng(5).normal(size=(4, 3))
     controls, _ = sphere.closest_points(points)
     shortest = sphere.shortest_paths
-    search, walk, shoot = type(shortest).path, type(shortest)._straight_sleeve, type(shortest).shoot
-    ratios = {"warm": [], "shot": []}
+    search, walk, shoot, part = type(shortest).path, type(shortest)._straight_sleeve, type(shortest).shoot, type(shortest).part
+    ratios = {"warm": [], "shot": [], "part": []}
     walked = []
 
     def path(a, b, guide=None):
@@ -135,21 +148,26 @@ def test_warm_started_and_shot_paths_are_as_short_as_a_global_search_on_a_smooth
                               for a, b, p in zip(sources, targets, found) if p is not None)
         return found
 
+    def part_of(path, low, high):
+        found = part(shortest, path, low, high)
+        ratios["part"].append(found.length / search(shortest, path.point_at(low), path.point_at(high)).length)
+        return found
+
     def straight_sleeve(*args):
         sleeve = walk(shortest, *args)
         walked.append(sleeve is not None)
         return sleeve
 
-    shortest.path, shortest._straight_sleeve, shortest.shoot = path, straight_sleeve, shot
+    shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part = path, straight_sleeve, shot, part_of
     try:
         mf.trace_by_subdivision(sphere.geodesic, controls, 5)
         sphere.forget_paths()
         mf.bezier(sphere.geodesic, controls, np.linspace(0, 1, 33))
     finally:
-        del shortest.path, shortest._straight_sleeve, shortest.shoot
+        del shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part
     counts = {kind: len(found) for kind, found in ratios.items()}
-    assert counts["warm"] > 50 and counts["shot"] > 100 and sum(walked) > 20, (counts, sum(walked))
-    assert max(ratios["warm"] + ratios["shot"]) < 1 + 1e-4
+    assert counts["warm"] > 5 and counts["shot"] > 100 and counts["part"] > 50 and sum(walked) > 20, (counts, sum(walked))
+    assert max(ratios["warm"] + ratios["shot"] + ratios["part"]) < 1 + 1e-4
 
 
 def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):

@@ -259,22 +259,6 @@ def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
     assert apart.shortest_paths.shoot(a[None], b[None]) == [None]
 
 
-def test_two_runs_of_triangles_round_a_vertex_are_joined_by_its_fan():
-    """Runs that end and start in different triangles round a vertex are joined by the fewest
-    triangles between (a sleeve: each next to the one before), runs that share their end
-    triangle overlap in it, and runs far apart are not joined."""
-    mesh = MeshSurface(*grid(n=6))
-    shortest = mesh.shortest_paths
-    centre = int(np.argmin(np.linalg.norm(mesh.vertices - [0.5, 0.5, 0.0], axis=1)))
-    fan = sorted(set(shortest._vertex_fans([centre]).tolist()))
-    before, after = [fan[0]], [fan[-1]]
-    joined = shortest.joined(before, after)
-    assert joined[0] == fan[0] and joined[-1] == fan[-1] and set(joined) <= set(fan)
-    shortest._shared_half_edges(joined)                          # raises unless each is next to the one before
-    assert shortest.joined([fan[0], fan[1]], [fan[1], fan[2]]) == [fan[0], fan[1], fan[2]]
-    assert shortest.joined([0], [len(mesh.triangles) - 1]) is None
-
-
 def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
     """From a vertex of a planar grid, the walk turns round the vertex's fan to the triangle the
     segment towards the target leaves through: the path in the walked sleeve is the straight
