@@ -1,5 +1,7 @@
 """The de Casteljau engine, unchanged, on meshes: shortest, straightest and tangent projection."""
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -27,6 +29,19 @@ def controls(sphere):
 
 def positions(mesh, points):
     return mesh.positions(points)
+
+
+@contextlib.contextmanager
+def counted(shortest):
+    """While it lasts, record for each path asked of `shortest` whether it is a global search
+    (no guide), and for each pair shot whether a straight path was found."""
+    searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
+    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+    shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
+    try:
+        yield searched, shot
+    finally:
+        del shortest.path, shortest.shoot
 
 
 @pytest.mark.parametrize("variant", ["geodesic", "straightest_geodesic", "tangent_projection"])
@@ -61,15 +76,9 @@ def test_phi_gives_its_end_points_as_given(sphere, controls):
     sphere.forget_paths()
     ends = sphere.geodesic(controls[:-1], controls[1:], np.array([[0.0], [1.0]]))
     assert ends[0].tobytes() == controls[:-1].tobytes() and ends[1].tobytes() == controls[1:].tobytes()
-    shortest = sphere.shortest_paths
-    searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
-    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
-    shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
-    try:
+    with counted(sphere.shortest_paths) as (searched, shot):
         sphere.forget_paths()
         mf.bezier(sphere.geodesic, controls, T)
-    finally:
-        del shortest.path, shortest.shoot
     assert sum(searched) == 3 and len(searched) + sum(shot) == 3 + 3 * (len(T) - 2) and sum(shot) > 0
 
 
@@ -102,14 +111,9 @@ def test_a_subdivision_on_a_smooth_sphere_searches_only_for_the_control_polygon(
     straight, so little besides the control polygon's three legs is searched for; the curve is
     the one found with a global search for every pair on two legs, to 1e-12."""
     shortest = sphere.shortest_paths
-    searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
-    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
-    shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
-    try:
+    with counted(shortest) as (searched, shot):
         sphere.forget_paths()
         traced = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
-    finally:
-        del shortest.path, shortest.shoot
     assert sum(shot) > 30 and sum(searched) - 3 <= 0.05 * len(shot), (sum(shot), len(shot), sum(searched))
     shortest.shoot = lambda a, b: [None] * len(a)
     try:
