@@ -1148,9 +1148,9 @@ class ShortestPaths:
         return triangles, line if line is not None and line[0] < shorter_than else None
 
     def _straight_line(self, sleeve, corners, portals, source, target):
-        """The straight path from `source` to `target` through a walked sleeve (its 2D corners
-        and portals, see `_walk_unfolding`), as `_locally_shortest` returns
-        it, or None when the segment does not pass strictly inside every portal."""
+        """The straight path from `source` to `target` through a walked sleeve (its 2D corners and
+        portals, see `_walk_unfolding`), as `_locally_shortest` returns it, or None when the
+        segment does not pass strictly inside every portal."""
         start, end = source[1:] @ corners[0], target[1:] @ corners[-1]
         if len(portals):
             direction = end - start
@@ -1312,7 +1312,8 @@ def _distances_to_polyline(points, polyline):
 
 def _crossing_fractions(a, b, left, right):
     """How far along the portals left → right (k, 2) the segments a → b (k, 2) cross them, as a
-    fraction of the portal clamped to [0, 1]; for a segment parallel to its portal, a's."""
+    fraction of the portal clamped to [0, 1]; for a segment parallel to its portal, where a
+    projects onto it."""
     edge, direction = right - left, b - a
     denominator = direction[:, 0] * edge[:, 1] - direction[:, 1] * edge[:, 0]
     offset = a - left

@@ -349,11 +349,8 @@ class MeshSurface(Space):
                 key = (a.tobytes(), b.tobytes())
                 path = self._recent_paths.get(key)
                 if path is None:
-                    path = shot.get((row, column))
-                    shared = self._shared_path(a, b) if path is None else None
-                    if shared is not None:
-                        path = self.shortest_paths.part(*shared)
-                    elif path is None:
+                    path = shot.get((row, column)) or self._part_between(a, b)
+                    if path is None:
                         self._checkpoint()
                         path = self.path(a, b, self._guide(a, b, previous[column]))
                     _keep(self._recent_paths, key, path, self.RECENT_PATHS)
@@ -394,14 +391,14 @@ class MeshSurface(Space):
         that path's part (`_shared_path`)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
-            if self._close_to(a, b, guide[0], guide[2], near.length):
+            if self._close_enough(max(self._gap(a, guide[0]), self._gap(b, guide[2])), near.length):
                 return guide
         return None
 
-    def _close_to(self, a, b, start, end, length):
-        """Whether a path from a to b may warm-start from one of `length` from start to end: its
-        ends moved no more than half that length (or four typical edges)."""
-        return max(self._gap(a, start), self._gap(b, end)) <= max(0.5 * length, 4.0 * self.typical_edge)
+    def _close_enough(self, moved, length):
+        """Whether a path may warm-start from one of `length` whose ends lie `moved` from its
+        own (or more, arrays): no more than half that length, or four typical edges."""
+        return moved <= np.maximum(0.5 * length, 4.0 * self.typical_edge)
 
     def _shared_path(self, a, b):
         """When b is the end of the path that a was taken from (by Φ_t of the level below, or of
@@ -415,6 +412,11 @@ class MeshSurface(Space):
             return second[0], 0.0, second[1]
         return None
 
+    def _part_between(self, a, b):
+        """The part between a and b of the path found before that they both lie on, or None."""
+        shared = self._shared_path(a, b)
+        return None if shared is None else self.shortest_paths.part(*shared)
+
     def _on_two_legs(self, a, b):
         """Whether a was taken from a path that ends where b's path starts: Φ_t of two legs of
         the level below, which meet at a point of its polygon (the pairs of a subdivision)."""
@@ -427,7 +429,7 @@ class MeshSurface(Space):
         remembered or asked for before it, is not part of a path found before (`_shared_path`:
         that one is exact), both its ends lie inside triangles of one component, and it is
         local: it would warm-start from the previous row's path (its ends as close to that
-        row's as `_close_to` asks, with that row's chord for the length, no longer than its
+        row's as `_close_enough` asks, with that row's chord for the length, no longer than its
         path), or it lies on two legs that meet (`_on_two_legs`). Pairs not found straight are
         left to the warm start, or the global search."""
         here, there = self.positions(xs), self.positions(ys)
@@ -435,7 +437,7 @@ class MeshSurface(Space):
         chord = np.linalg.norm(there - here, axis=-1)
         moved = np.maximum(np.linalg.norm(here[1:] - here[:-1], axis=-1), np.linalg.norm(there[1:] - there[:-1], axis=-1))
         near = np.zeros(xs.shape[:2], dtype=bool)
-        near[1:] = moved <= np.maximum(0.5 * chord[:-1], 4.0 * self.typical_edge)
+        near[1:] = self._close_enough(moved, chord[:-1])
         inside = (np.count_nonzero(xs[..., 1:] > 0, axis=-1) == 3) & (np.count_nonzero(ys[..., 1:] > 0, axis=-1) == 3)
         candidates = inside & (self.component[triangle] == self.component[target]) & np.any(self.normal[triangle] != 0, axis=-1)
         seen, lanes = set(), []
