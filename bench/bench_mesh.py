@@ -1,4 +1,5 @@
-"""Mesh geodesics: set-up, single shortest paths, an exp trace and 128-sample cubic curves on
+"""Mesh geodesics: set-up, single shortest paths, an exp trace and 128-sample cubic curves (their
+control points a tenth of the size apart, and scattered round a point as in earlier tables) on
 icospheres and a noisy sculpt-like sphere from 10^4 to 10^6 triangles, against potpourri3d's
 EdgeFlipGeodesicSolver on the same vertex pairs in the same run.
 
