@@ -857,12 +857,12 @@ class ShortestPaths:
     # -- many straight paths at once -------------------------------------------------------------
     def shoot(self, sources, targets, retries=2):
         """Straight paths for many pairs of surface points at once (sources, targets: (n, 4), each
-        inside a triangle of nonzero area): the line from each source along the 3D chord to its
-        target, projected into the source's triangle, is walked across the triangles, all pairs
-        in step with numpy; where it reaches the target's triangle but the segment between the
-        ends, in the walk's own unfolding, misses an edge it crossed, it is aimed along that
-        segment and walked again, up to `retries` times (shooting, as `_straight_sleeve` does
-        for one pair). Returns per pair a GeodesicPath where the segment passes strictly inside
+        inside a triangle; a source in one of zero area has no plane to aim in and gives None):
+        the line from each source along the 3D chord to its target, projected into the source's
+        triangle, is walked across the triangles, all pairs in step with numpy; where it reaches
+        the target's triangle but the segment between the ends, in the walk's own unfolding,
+        misses an edge it crossed, it is aimed along that segment and walked again, up to
+        `retries` times (shooting, as `_straight_sleeve` does for one pair). Returns per pair a GeodesicPath where the segment passes strictly inside
         every edge it crosses, a straight geodesic through no vertex, and no vertex lies beside
         it that another geodesic might pass on its other side (the test of `_other_classes`);
         else None (the line met a vertex or the boundary, or ran past the target, or such a

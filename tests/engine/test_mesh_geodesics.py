@@ -2,6 +2,7 @@
 
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -257,6 +258,22 @@ def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
     apart = MeshSurface(np.concatenate([vertices, vertices + [3.0, 0, 0]]), np.concatenate([triangles, triangles + 9]))
     (a, b), _ = apart.closest_points([[0.3, 0.6, 0], [3.4, 0.2, 0]])
     assert apart.shortest_paths.shoot(a[None], b[None]) == [None]
+
+
+def test_shooting_crosses_a_zero_area_face_and_starts_from_none():
+    """On a flat plate with a zero-area triangle in a T-junction the shot path across it is the
+    straight segment, finite, its pieces meeting; a start inside the zero-area triangle (it has
+    no plane to aim in) gives None, with no numpy warning."""
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 0]], dtype=float)
+    mesh = MeshSurface(vertices, [(0, 1, 4), (1, 2, 4), (0, 4, 2), (0, 2, 3)])
+    shortest = mesh.shortest_paths
+    (a, b), _ = mesh.closest_points([[1.7, 0.2, 0], [0.2, 1.5, 0]])
+    flat = np.array([float(np.argmin(mesh.area)), 0.2, 0.3, 0.5])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        across, inside = shortest.shoot(np.stack([a, flat]), np.stack([b, b]))
+    assert inside is None and across.length == pytest.approx(math.hypot(1.5, 1.3), rel=1e-12)
+    check_pieces(mesh, across)
 
 
 def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
