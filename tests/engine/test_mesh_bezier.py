@@ -105,11 +105,11 @@ def test_a_part_of_a_shortest_path_is_taken_from_it(sphere, controls):
     assert np.abs(sphere.shortest_paths.part(whole, 0.0, 0.5).first_direction - whole.first_direction).max() < 1e-12
 
 
-def test_a_subdivision_on_a_smooth_sphere_searches_only_for_the_control_polygon(sphere, controls):
+def test_a_subdivision_on_a_smooth_sphere_searches_little_besides_the_control_polygon(sphere, controls):
     """A subdivision's new pairs lie on one leg of the polygon before (its part) or on two legs
     that meet, local pairs that are shot together: on a smooth sphere nearly all are found
     straight, so little besides the control polygon's three legs is searched for; the curve is
-    the one found with a global search for every pair on two legs, to 1e-12."""
+    the one found without shooting (each such pair warm-started or searched for), to 1e-12."""
     shortest = sphere.shortest_paths
     with counted(shortest) as (searched, shot):
         sphere.forget_paths()
@@ -124,7 +124,7 @@ def test_a_subdivision_on_a_smooth_sphere_searches_only_for_the_control_polygon(
     assert np.abs(positions(sphere, traced) - positions(sphere, searched_everywhere)).max() < 1e-12
 
 
-def test_warm_started_and_shot_paths_are_as_short_as_a_global_search_on_a_smooth_sphere():
+def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
     """Every path that a curve finds without a global search (direct evaluation and subdivision),
     warm-started from a nearby one, shot with the others of its level, or taken as a part of
     one found before, is as short as a fresh global search between the same points, to 1e-4
