@@ -888,16 +888,19 @@ class ShortestPaths:
                 break
         return found
 
+    def _frames(self, triangles):
+        """The 3D axes (each (n, 3)) of the triangles' frames in `_placed_alone`: along the edge
+        from corner 0 to corner 1, and the normal's turn of it towards corner 2."""
+        corners = self.mesh.vertices[self.mesh.triangles[triangles]]
+        along = corners[:, 1] - corners[:, 0]
+        along /= np.linalg.norm(along, axis=1, keepdims=True)
+        return along, np.cross(self.mesh.normal[triangles], along)
+
     def _chord_in_frame(self, sources, targets):
         """The 3D chord from each source to its target projected into the source triangle's plane,
         as a complex number in the frame of `_placed_alone`."""
-        mesh = self.mesh
-        triangle = sources[:, 0].astype(np.int64)
-        corners = mesh.vertices[mesh.triangles[triangle]]
-        along = corners[:, 1] - corners[:, 0]
-        along /= np.linalg.norm(along, axis=1, keepdims=True)
-        across = np.cross(mesh.normal[triangle], along)
-        chord = mesh.positions(targets) - mesh.positions(sources)
+        along, across = self._frames(sources[:, 0].astype(np.int64))
+        chord = self.mesh.positions(targets) - self.mesh.positions(sources)
         return np.sum(chord * along, axis=1) + 1j * np.sum(chord * across, axis=1)
 
     def _walk_lanes(self, first, placed, start, line, goal):
@@ -990,7 +993,6 @@ class ShortestPaths:
         """GeodesicPaths of the straight lanes: one piece per triangle, meeting each crossed edge
         where the segment does, a fraction of the way from its left end to its right (those two
         weights are its barycentrics in both triangles)."""
-        mesh = self.mesh
         lane, triangle, entry, left, right, _ = crossings
         keep = straight[lane]
         lane, triangle, entry, left, right = lane[keep], triangle[keep], entry[keep], left[keep], right[keep]
@@ -1020,10 +1022,8 @@ class ShortestPaths:
         index = np.arange(pieces) + np.repeat(np.arange(len(chosen)), count + 1)
         lengths = np.abs(stations[index + 1] - stations[index])
         unit = own[chosen] / np.abs(own[chosen])
-        corners = mesh.vertices[mesh.triangles[triangles[head]]]
-        along = corners[:, 1] - corners[:, 0]
-        along /= np.linalg.norm(along, axis=1, keepdims=True)
-        direction = unit.real[:, None] * along + unit.imag[:, None] * np.cross(mesh.normal[triangles[head]], along)
+        along, across = self._frames(triangles[head])
+        direction = unit.real[:, None] * along + unit.imag[:, None] * across
         return [GeodesicPath(triangles[h:h + c + 1].copy(), begin[h:h + c + 1].copy(), finish[h:h + c + 1].copy(),
                              lengths[h:h + c + 1].copy(), direction[j])
                 for j, (h, c) in enumerate(zip(head.tolist(), count.tolist()))]
@@ -1236,27 +1236,26 @@ class Portals:
     a walk needs none of them."""
 
     def __init__(self, count, build):
-        self.count, self._build, self._arrays = count, build, None
+        self.count, self._build = count, build
 
     def __len__(self):
         return self.count
 
-    def _read(self):
-        if self._arrays is None:
-            self._arrays = self._build()
-        return self._arrays
+    @cached_property
+    def _arrays(self):
+        return self._build()
 
     @property
     def vertices(self):
-        return self._read()[0]
+        return self._arrays[0]
 
     @property
     def ends(self):
-        return self._read()[1]
+        return self._arrays[1]
 
     @cached_property
     def gates(self):
-        vertices, ends = self._read()
+        vertices, ends = self._arrays
         return list(zip(vertices[:, 0].tolist(), vertices[:, 1].tolist(), map(tuple, ends[:, 0].tolist()),
                         map(tuple, ends[:, 1].tolist())))
 
