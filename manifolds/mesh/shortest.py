@@ -13,6 +13,7 @@ of nearby vertices, look for the globally shortest path among the routes they fi
 
 import heapq
 import math
+import operator
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -370,47 +371,109 @@ class ShortestPaths:
         return self.initial_sleeve(source, target) if search else None
 
     # -- unfolding and the funnel ----------------------------------------------------------------
-    def _shared_half_edges(self, sleeve):
-        """For each consecutive pair of sleeve triangles, the half-edge of the first whose twin
-        lies in the second."""
-        sleeve = np.asarray(sleeve, dtype=np.int64)
-        halves = 3 * sleeve[:-1, None] + np.arange(3)
-        twins = self.topo.twin[halves]
-        shared = (twins >= 0) & (twins // 3 == sleeve[1:, None])
-        missing = np.flatnonzero(~shared.any(axis=1))
-        if len(missing):
-            j = int(missing[0])
-            raise ManifoldError(f"geodesic: triangles {sleeve[j]} and {sleeve[j + 1]} are not adjacent")
-        return halves[np.arange(len(halves)), np.argmax(shared, axis=1)]
+    def unfold(self, sleeve, like=None):
+        """The sleeve laid out in the plane: per triangle its three corners as complex numbers,
+        in mesh corner order (a list of lists), and the portals between consecutive triangles
+        (see `Portals`). The first triangle is placed from its edge lengths (`_placed_alone`)
+        and each next one across the edge it shares with the one before (`_across`), so the two
+        keep the same coordinates for that edge's ends (the funnel compares points for
+        equality along a run of triangles round a vertex).
 
-    def unfold(self, sleeve):
-        """2D corner positions (len(sleeve), 3, 2), in mesh corner order, and the portals
-        between consecutive triangles (see `Portals`).
+        `like`, a sleeve unfolded before (sleeve, corners, portals), lends its layout to the
+        triangles the two have in common at the start, as it is, and at the end, moved rigidly
+        to where the new layout meets it: a reroute or a trial changes a sleeve round a few
+        bends, and only those triangles are laid out again. Plain Python: the sleeves tried
+        are a few dozen triangles, where numpy's per-call cost is most of the work."""
+        sleeve = [int(t) for t in sleeve]
+        corners, gates = self._lent_head(sleeve, like)
+        tail, old_at = self._lent_tail(sleeve, like, len(corners))
+        twin_at, vertex_at = self.topo.twin.item, self.mesh.triangles.item
+        row, triangle = corners[-1], sleeve[len(corners) - 1]
+        for following in sleeve[len(corners):len(sleeve) - tail]:
+            base = 3 * triangle
+            k = 0
+            while twin_at(base + k) // 3 != following:
+                k += 1
+                if k == 3:
+                    raise ManifoldError(f"geodesic: triangles {triangle} and {following} are not adjacent")
+            right, left = row[k], row[(k + 1) % 3]
+            crossed = self._across(base + k, right, left)
+            if crossed is None:
+                # an edge whose length underflowed to zero gives no direction to place the next
+                # corner by: carry on straight from the third corner through it
+                entry = twin_at(base + k) % 3
+                away = right - row[(k + 2) % 3]
+                away = away / abs(away) if away else 1.0
+                third = right + self.mesh.edge_length.item(3 * following + (entry + 2) % 3) * away
+            else:
+                _, entry, third = crossed
+            placed = [0j, 0j, 0j]
+            placed[entry], placed[(entry + 1) % 3], placed[(entry + 2) % 3] = left, right, third
+            gates.append((vertex_at(base + (k + 1) % 3), vertex_at(base + k), (left.real, left.imag), (right.real, right.imag)))
+            corners.append(placed)
+            row, triangle = placed, following
+        if tail:
+            self._moved_tail(sleeve, corners, gates, like, old_at, tail)
+        return corners, Portals(len(gates), gates=gates)
 
-        Each triangle has a local placement from its edge lengths; the rigid motion from one
-        triangle's placement to the next's is read off their shared edge, and the placements in
-        the plane are the prefix compositions of those motions (as complex numbers z ↦ a z + b:
-        a cumulative product and a cumulative sum), so no loop runs over the triangles."""
-        sleeve = np.asarray(sleeve, dtype=np.int64)
-        n = len(sleeve)
-        local = self._placed_alone(sleeve)
-        if n == 1:
-            return local.view(np.float64).reshape(n, 3, 2), Portals(0, lambda: (np.zeros((0, 2), np.int64), np.zeros((0, 2, 2))))
-        half = self._shared_half_edges(sleeve)
-        k = half % 3
-        kt = self.topo.twin[half] % 3
-        flat, base = local.ravel(), 3 * np.arange(n - 1)
-        p, q = flat[base + k], flat[base + (k + 1) % 3]                  # the shared edge, in t's placement
-        p_next, q_next = flat[base + 3 + (kt + 1) % 3], flat[base + 3 + kt]   # the same vertices in u's
-        turn = (q - p) * np.conj(q_next - p_next)
-        modulus = np.abs(turn)
-        turn = np.divide(turn, modulus, out=np.ones_like(turn), where=modulus > 0)
-        rotation, offset = np.ones(n, dtype=np.complex128), np.zeros(n, dtype=np.complex128)
-        np.cumprod(turn, out=rotation[1:])
-        np.cumsum(rotation[:-1] * (p - turn * p_next), out=offset[1:])
-        placed = rotation[:, None] * local + offset[:, None]
-        corners = placed.view(np.float64).reshape(n, 3, 2)
-        return corners, Portals(n - 1, lambda: self._portal_arrays(sleeve, placed.ravel(), k, kt))
+    def _lent_head(self, sleeve, like):
+        """The corners and gates of the longest run of `sleeve`, from its start, that `like`
+        (see `unfold`) holds in the same order, or the first triangle placed alone."""
+        if like is not None:
+            old, old_corners, old_portals = like
+            at = old.index(sleeve[0]) if sleeve[0] in old else -1
+            if at >= 0:
+                common, limit = 1, min(len(sleeve), len(old) - at)
+                while common < limit and sleeve[common] == old[at + common]:
+                    common += 1
+                return old_corners[at:at + common], old_portals.gates[at:at + common - 1]
+        return [self._placed_alone([sleeve[0]])[0].tolist()], []
+
+    @staticmethod
+    def _lent_tail(sleeve, like, head):
+        """How many triangles at the end of `sleeve`, after its first `head`, `like` holds in the
+        same order and past a triangle of its own (that one is laid out, the rest moved), and
+        where the last of them sits in `like`."""
+        if like is None:
+            return 0, -1
+        old = like[0]
+        if sleeve[-1] not in old:
+            return 0, -1
+        at = len(old) - 1 - old[::-1].index(sleeve[-1])
+        common, limit = 0, min(len(sleeve) - head, at + 1)
+        while common < limit and sleeve[-1 - common] == old[at - common]:
+            common += 1
+        return max(common - 1, 0), at
+
+    def _moved_tail(self, sleeve, corners, gates, like, at, count):
+        """Append the corners and gates of the last `count` triangles of `sleeve`, the last of
+        them at index `at` in `like`, moved rigidly from there onto `corners` (whose last
+        triangle, the one before them, was laid out again). A vertex keeps one position along
+        a run of triangles round it, across the join as everywhere: the funnel compares the
+        gates' points, and a later layout that borrows these continues from the corners."""
+        _, old_corners, old_portals = like
+        old_row, row = old_corners[at - count], corners[-1]
+        spans = [abs(old_row[i] - old_row[i - 1]) for i in range(3)]
+        i = spans.index(max(spans))
+        turn = (row[i] - row[i - 1]) / (old_row[i] - old_row[i - 1]) if spans[i] > 0 else 1.0
+        turn /= abs(turn)
+        shift = row[i] - turn * old_row[i]
+        vertex_at, first = self.mesh.triangles.item, len(corners)
+        # the joined triangle's vertices, while their runs last into the moved triangles
+        kept = {vertex_at(3 * sleeve[first - 1] + j): row[j] for j in range(3)}
+        moved_gates = old_portals.gates[at - count:at]
+        for m, ((a, b, c), gate) in enumerate(zip(old_corners[at - count + 1:at + 1], moved_gates)):
+            moved = [turn * a + shift, turn * b + shift, turn * c + shift]
+            left_vertex, right_vertex, left, right = gate
+            if kept:
+                ids = [vertex_at(3 * sleeve[first + m] + j) for j in range(3)]
+                moved = [kept.get(v, z) for v, z in zip(ids, moved)]
+                kept = {v: z for v, z in zip(ids, moved) if v in kept}
+                left, right = moved[ids.index(left_vertex)], moved[ids.index(right_vertex)]
+                gates.append((left_vertex, right_vertex, (left.real, left.imag), (right.real, right.imag)))
+            else:
+                gates.append((left_vertex, right_vertex, _moved(left, turn, shift), _moved(right, turn, shift)))
+            corners.append(moved)
 
     def _placed_alone(self, triangles):
         """Each triangle's corners placed in its own plane from its edge lengths, as complex
@@ -423,25 +486,11 @@ class ShortestPaths:
         local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
         return local
 
-    def _portal_arrays(self, sleeve, placed, k, kt):
-        """The portals' vertices and 2D ends (see `Portals`) of an unfolded sleeve: its placed
-        corners (flat, complex), and per portal the shared edge's corner index in the triangle
-        before it (k) and in the one after it (kt)."""
-        # triangles are counter-clockwise, so crossing t's edge k → k + 1 has corner k + 1 on the left
-        corner_vertex = self.mesh.triangles.ravel()
-        left_v, right_v = corner_vertex[3 * sleeve[:-1] + (k + 1) % 3], corner_vertex[3 * sleeve[:-1] + k]
-        # the funnel compares points for equality: a vertex on consecutive portals gets the
-        # coordinates of its first placement in the run, not each triangle's rounding
-        first_left, first_right = _run_starts(left_v), _run_starts(right_v)
-        left = placed[3 * (first_left + 1) + kt[first_left]]
-        right = placed[3 * (first_right + 1) + (kt[first_right] + 1) % 3]
-        return np.stack([left_v, right_v], axis=1), np.stack([left, right], axis=1).view(np.float64).reshape(-1, 2, 2)
-
     def funnel(self, start, end, portals):
         """Shortest path through the portals (the 'simple stupid funnel'): a list of
         (2D point, vertex id or −1, portal index). The turn tests are written out: this loop
-        runs once per portal of every sleeve tried."""
-        start, end = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
+        runs once per portal of every sleeve tried. `start` and `end` are complex."""
+        start, end = (start.real, start.imag), (end.real, end.imag)
         gates = [(-1, -1, start, start)] + portals.gates + [(-1, -1, end, end)]
         last_gate = len(gates) - 1
         path = [(start, -1, -1)]
@@ -499,7 +548,7 @@ class ShortestPaths:
         return _without_backtracking(sleeve)
 
     def _view(self, sleeve, corners):
-        return self.mesh.triangles[sleeve].tolist(), corners.tolist(), self.mesh.corner_angle[sleeve].tolist()
+        return self.mesh.triangles[sleeve].tolist(), corners, self.mesh.corner_angle[sleeve].tolist()
 
     def _far_side_angle(self, view, path, k):
         """At bend k of the path (a vertex), the surface angle on the side away from the sleeve,
@@ -513,13 +562,15 @@ class ShortestPaths:
         around = sum(angles[j][rows[j].index(vertex)] for j in range(first, last + 1))
         return self.mesh.angle_sum[vertex] - (around - inward - outward), first, last
 
-    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False):
+    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False,
+                          like=None):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
         path, source, target), or None if the path comes to touch the vertex `avoid`. With
         `walk`, the straight line between the ends in the first unfolding is walked when the
         first path needs rerouting, or at once with `walk_first` (`_straight_sleeve`): where it
         reaches the target straight and shorter, that is the path; where it can be walked but
-        bends, its sleeve replaces the first one.
+        bends, its sleeve replaces the first one. `like`, a sleeve unfolded before, lends its
+        layout to the first unfolding (see `unfold`); each later one borrows the one before.
 
         Every reroute must shorten the path. One that does not (a far-side angle misread where
         bends crowd together) is undone and its vertices are left as they are, so the loop
@@ -528,12 +579,12 @@ class ShortestPaths:
         kept, settled, changes, walked = None, set(), [], None
         for _ in range(max_reroutes):
             sleeve, source, target = self._trim_ends(sleeve, source, target)
-            corners, portals = self.unfold(sleeve)
+            corners, portals = self.unfold(sleeve, like)
             if walk and walk_first:
                 walk, (walked, line) = False, self._walked(sleeve, corners, source, target)
                 if line is not None:
                     return line                    # straight in its sleeve: locally shortest
-            path = self.funnel(source[1:] @ corners[0], target[1:] @ corners[-1], portals)
+            path = self.funnel(_in_plane(source, corners[0]), _in_plane(target, corners[-1]), portals)
             length = sum(math.dist(a[0], b[0]) for a, b in zip(path[:-1], path[1:]))
             if kept is not None and length >= kept[0] * (1 - 1e-15):
                 settled.update(vertex for _, _, _, vertex in changes)
@@ -557,6 +608,7 @@ class ShortestPaths:
                         reach = last
             if not changes:
                 return kept
+            like = (sleeve, corners, portals)
             if walk:
                 walk, (walked, line) = False, self._walked(sleeve, corners, source, target, shorter_than=length)
                 if line is not None:
@@ -595,7 +647,8 @@ class ShortestPaths:
             candidates = [v for v in runs if v not in touched]
             candidates = np.array(candidates, dtype=np.int64)[~mesh.topology.is_boundary_vertex[candidates]]
             first_place = np.array([runs[v][0] for v in candidates.tolist()], dtype=np.int64)
-            here = corners[first_place, np.argmax(mesh.triangles[np.asarray(sleeve)[first_place]] == candidates[:, None], axis=1)]
+            here = np.array(corners)[first_place, np.argmax(mesh.triangles[np.asarray(sleeve)[first_place]] == candidates[:, None], axis=1)]
+            here = np.stack([here.real, here.imag], axis=1)
             defect = 2 * math.pi - mesh.angle_sum[candidates]
             near = _may_pass_other_side(_distances_to_polyline(here, polyline), defect, np.linalg.norm(here - polyline[0], axis=1),
                                         np.linalg.norm(here - polyline[-1], axis=1), length)
@@ -632,6 +685,7 @@ class ShortestPaths:
         stretch did not change is decided from the same tightened stretch without tightening it
         again."""
         length, sleeve, _, _, path, source, target = best
+        like = best[1:4]                                   # its layout, lent to the tries
         reach = 2
         while True:
             window = self._window(sleeve, view, bends, path, first, last, source, target, reach)
@@ -643,7 +697,7 @@ class ShortestPaths:
                    window_target.tobytes(), avoid)
             if key not in tightened:
                 piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
-                                               window_source, window_target, avoid)
+                                               window_source, window_target, avoid, like=like)
                 tightened[key] = None if piece is None else (piece[0], piece[1], piece[4])   # length, sleeve, path
             piece = tightened[key]
             if piece is None:
@@ -653,7 +707,7 @@ class ShortestPaths:
                     return None
                 break
             reach *= 2
-        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid)
+        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid, like=like)
 
     @staticmethod
     def _keeps_ends(piece, window, keep_head, keep_tail):
@@ -1054,8 +1108,8 @@ class ShortestPaths:
             return None
         # 2D points as complex numbers: the line runs from `start` along `line`, in the sleeve's
         # unfolding
-        start = complex(*(source[1:] @ corners[0]).tolist())
-        line = complex(*(target[1:] @ corners[-1]).tolist()) - start
+        start = _in_plane(source, corners[0])
+        line = _in_plane(target, corners[-1]) - start
         reach2 = line.real * line.real + line.imag * line.imag
         if reach2 == 0.0:
             return None
@@ -1103,22 +1157,21 @@ class ShortestPaths:
         return None
 
     def _walk_unfolding(self, walked, first, crossings):
-        """A walk's sleeve unfolded from what it recorded: 2D corners (n, 3, 2) in mesh corner
-        order and the portals, as `unfold` gives them. `first` is the first triangle's corners;
-        per crossing, `crossings` holds the entered triangle's corner index of the edge's twin
-        and the 2D points b, a of that edge (b left of the line) and the triangle's third corner
-        c, flat (points as complex numbers)."""
+        """A walk's sleeve unfolded from what it recorded: corners and portals as `unfold` gives
+        them. `first` is the first triangle's corners; per crossing, `crossings` holds the
+        entered triangle's corner index of the edge's twin and the 2D points b, a of that edge
+        (b left of the line) and the triangle's third corner c, flat (points as complex
+        numbers)."""
         steps = np.array(crossings, dtype=np.complex128).reshape(-1, 4)
         entry = steps[:, 0].real.astype(np.int64)
-        points = np.ascontiguousarray(steps[:, 1:]).view(np.float64).reshape(-1, 3, 2)   # b, a, c at entry, +1, +2
-        corners = np.empty((len(walked), 3, 2))
+        corners = np.empty((len(walked), 3), dtype=np.complex128)
         corners[0] = first
-        corners[np.arange(1, len(walked))[:, None], (entry[:, None] + np.arange(3)) % 3] = points
+        corners[np.arange(1, len(walked))[:, None], (entry[:, None] + np.arange(3)) % 3] = steps[:, 1:]   # b, a, c
         halves = 3 * np.asarray(walked[1:], dtype=np.int64)
         triangles = self.mesh.triangles.ravel()
         vertices = np.stack([triangles[halves + entry], triangles[halves + (entry + 1) % 3]], axis=1)
-        ends = points[:, :2]
-        return corners, Portals(len(vertices), lambda: (vertices, ends))
+        ends = np.ascontiguousarray(steps[:, 1:3]).view(np.float64).reshape(-1, 2, 2)
+        return corners.tolist(), Portals(len(vertices), lambda: (vertices, ends))
 
     def _rejoined(self, walked, passed, source, target, retries):
         """For a walk that ran past the target beside it (`passed`: how many of its triangles
@@ -1151,14 +1204,15 @@ class ShortestPaths:
         """The straight path from `source` to `target` through a walked sleeve (its 2D corners and
         portals, see `_walk_unfolding`), as `_locally_shortest` returns it, or None when the
         segment does not pass strictly inside every portal."""
-        start, end = source[1:] @ corners[0], target[1:] @ corners[-1]
+        start, end = _in_plane(source, corners[0]), _in_plane(target, corners[-1])
         if len(portals):
             direction = end - start
-            ends = portals.ends - start
-            side = direction[0] * ends[:, :, 1] - direction[1] * ends[:, :, 0]
-            slack = 1e-12 * float(direction @ direction)
+            ends = portals.ends - (start.real, start.imag)
+            side = direction.real * ends[:, :, 1] - direction.imag * ends[:, :, 0]
+            slack = 1e-12 * (direction.real * direction.real + direction.imag * direction.imag)
             if not (np.all(side[:, 0] > slack) and np.all(side[:, 1] < -slack)):
                 return None
+        start, end = np.array([start.real, start.imag]), np.array([end.real, end.imag])
         path = [(start, -1, -1), (end, -1, len(portals))]
         return math.dist(start, end), sleeve, corners, portals, path, source, target
 
@@ -1187,7 +1241,7 @@ class ShortestPaths:
         round the vertex."""
         back = line.conjugate()
         slack = 1e-12 * (line.real * line.real + line.imag * line.imag)
-        points = [complex(x, y) for x, y in corners.tolist()]
+        points = corners                                                 # complex, in corner order
         side = [(back * (p - start)).imag for p in points]               # > 0: left of the line
         bary = source[1:]
         if np.count_nonzero(bary > 0) == 3:
@@ -1232,18 +1286,24 @@ class Portals:
     """A sleeve's portals, the edges between consecutive triangles, left and right as the sleeve
     is walked: `vertices` (k, 2) and their 2D `ends` (k, 2, 2), left then right, and `gates`,
     the same as the funnel reads them: (left vertex, right vertex, left 2D, right 2D) tuples.
-    `build` gives the vertices and ends when they are first read: a sleeve unfolded only to aim
-    a walk needs none of them."""
+    Given either `build`, which gives the vertices and ends when they are first read (a walk
+    records its crossings in arrays), or the `gates` (an unfolding lays them out one by one)."""
 
-    def __init__(self, count, build):
+    def __init__(self, count, build=None, gates=None):
         self.count, self._build = count, build
+        if gates is not None:
+            self.gates = gates                         # the cached property's value
 
     def __len__(self):
         return self.count
 
     @cached_property
     def _arrays(self):
-        return self._build()
+        if self._build is not None:
+            return self._build()
+        vertices = np.array([(left, right) for left, right, _, _ in self.gates], dtype=np.int64).reshape(-1, 2)
+        ends = np.array([(left, right) for _, _, left, right in self.gates], dtype=np.float64).reshape(-1, 2, 2)
+        return vertices, ends
 
     @property
     def vertices(self):
@@ -1286,12 +1346,6 @@ def _open_step(step, twin, blocked):
     return other if other >= 0 and not blocked[other // 3] else None
 
 
-def _run_starts(values):
-    """For each entry, the index where its run of equal consecutive values starts."""
-    change = np.concatenate([[True], values[1:] != values[:-1]])
-    return np.maximum.accumulate(np.where(change, np.arange(len(values)), 0))
-
-
 def _may_pass_other_side(distance, defect, to_start, to_end, length):
     """Whether a vertex of angle defect `defect`, at `distance` from a path of `length` and
     `to_start`, `to_end` from its ends, is close enough for a second geodesic to pass it on its
@@ -1325,6 +1379,8 @@ def _crossing_fractions(a, b, left, right):
 
 def _without_backtracking(sleeve):
     """Remove immediate returns (… a, b, a …) → (… a …) and repeats."""
+    if not (any(map(operator.eq, sleeve, sleeve[1:])) or any(map(operator.eq, sleeve, sleeve[2:]))):
+        return sleeve                          # the common case, found at C speed
     out = []
     for triangle in sleeve:
         if out and out[-1] == triangle:
@@ -1373,14 +1429,27 @@ def _wedge_offset(view, j, vertex, toward, first_side):
     rows, corners, angles = view
     row = rows[j]
     k = row.index(vertex)
-    hx, hy = corners[j][k]
+    here = corners[j][k]
     # a run has two or more triangles, so the first has a successor and the last a predecessor
     shared = rows[j + 1] if first_side else rows[j - 1]
     after, before = (k + 1) % 3, (k + 2) % 3
-    ex, ey = corners[j][before if row[after] in shared else after]
-    ex, ey, ax, ay = ex - hx, ey - hy, float(toward[0]) - hx, float(toward[1]) - hy
-    angle = math.atan2(abs(ex * ay - ey * ax), ex * ax + ey * ay)
+    seen = (corners[j][before if row[after] in shared else after] - here).conjugate() * \
+        (complex(toward[0], toward[1]) - here)
+    angle = math.atan2(abs(seen.imag), seen.real)
     return min(max(angle, 0.0), angles[j][k])
+
+
+def _in_plane(point, corners):
+    """The 2D position (complex) of a surface point (4,) in its triangle laid out at `corners`
+    (three complex numbers, in mesh corner order)."""
+    a, b, c = point[1:].tolist()
+    return a * corners[0] + b * corners[1] + c * corners[2]
+
+
+def _moved(point, turn, shift):
+    """A 2D point (x, y) moved by z ↦ turn · z + shift, as (x, y)."""
+    z = turn * complex(*point) + shift
+    return z.real, z.imag
 
 
 def _vertex_point(triangle, corners, vertex):

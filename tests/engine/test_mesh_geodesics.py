@@ -190,8 +190,7 @@ def test_a_walk_aimed_off_walks_again_along_its_own_unfolding():
     corners, _ = shortest.unfold(sleeve)
     outcomes = []
     for shift in np.linspace(-0.3, 0.3, 61):
-        aimed = corners.copy()
-        aimed[-1] += shift * np.array([-0.6, 0.8])                # across the segment
+        aimed = corners[:-1] + [[z + shift * complex(-0.6, 0.8) for z in corners[-1]]]   # across the segment
         first = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1], retries=0)
         if first is not None and first[1] is not None:
             continue                                               # straight at once
@@ -331,6 +330,47 @@ def test_a_warm_start_sleeve_loses_its_loops():
     assert _without_loops([1, 2, 3, 2, 4, 5, 6, 4, 7]) == [1, 2, 4, 7]
     assert _without_loops([1, 1, 2, 1, 3]) == [1, 3]
     assert _without_loops([5, 6, 7, 8]) == [5, 6, 7, 8]
+
+
+def test_a_rerouted_sleeve_laid_out_from_the_one_before_is_laid_out_as_afresh():
+    """Rerouted round a bend of a path on a rough sphere (its run of triangles swapped for the
+    other way round the vertex), a sleeve laid out with the old layout lent (its head as it is,
+    its tail moved rigidly) has the corners and gates of a fresh layout to 1e-12 of the path's
+    length; along a run of gates a vertex keeps the very same coordinates, as the funnel needs;
+    and the funnel's path through it is the fresh one's."""
+    vertices, faces = icosphere(4)
+    mesh = MeshSurface(noisy(vertices, 0.02), faces)
+    paths = ShortestPaths(mesh)
+    rng = np.random.default_rng(21)
+    tried = 0
+    for _ in range(12):
+        source, target = mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
+        length, sleeve, corners, portals, path, source, target = paths._locally_shortest(
+            paths.initial_sleeve(source, target), source, target)
+        rows = mesh.triangles[sleeve].tolist()
+        for k in range(1, len(path) - 1):
+            first, last = paths._bend_runs((rows,), path)[k - 1][1]
+            way = paths._way_round(sleeve, first, last, path[k][1])
+            if way is None or first == 0 or last == len(sleeve) - 1:
+                continue
+            changed = paths._replaced(sleeve, [(first, last, way)])
+            fresh, fresh_portals = paths.unfold(changed)
+            lent, lent_portals = paths.unfold(changed, like=(sleeve, corners, portals))
+            assert lent[:first] == corners[:first]                      # the head, as it was
+            assert np.abs(np.array(lent) - np.array(fresh)).max() <= 1e-12 * length
+            assert [g[:2] for g in lent_portals.gates] == [g[:2] for g in fresh_portals.gates]
+            assert np.abs(lent_portals.ends - fresh_portals.ends).max() <= 1e-12 * length
+            for before, after in zip(lent_portals.gates[:-1], lent_portals.gates[1:]):
+                for side in (0, 1):
+                    if before[side] == after[side]:
+                        assert before[2 + side] == after[2 + side]
+            ends = [(sleeve_ends, layout) for sleeve_ends, layout in ((source, lent[0]), (target, lent[-1]))]
+            a, b = (complex(*(p[1:] @ np.array([[z.real, z.imag] for z in layout]))) for p, layout in ends)
+            lent_path = paths.funnel(a, b, lent_portals)
+            fresh_path = paths.funnel(a, b, fresh_portals)
+            assert [v for _, v, _ in lent_path] == [v for _, v, _ in fresh_path]
+            tried += 1
+    assert tried > 20
 
 
 def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
