@@ -14,7 +14,7 @@ of nearby vertices, look for the globally shortest path among the routes they fi
 import heapq
 import math
 import operator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -41,6 +41,9 @@ class GeodesicPath:
     lengths: np.ndarray
     first_direction: np.ndarray   # unit 3D direction of the first piece (in its triangle's plane)
     bends: int = 0                # how many vertices the path passes through
+    # its sleeve laid out as the search left it (see ShortestPaths.unfold), until a stretch
+    # takes it to warm-start a nearby path
+    layout: tuple = field(default=None, repr=False, compare=False)
 
     @property
     def length(self):
@@ -62,10 +65,13 @@ class GeodesicPath:
     def stretch(self, low, high):
         """The part between arc-length fractions low ≤ high, as a guide for a nearby path:
         (its first surface point, its triangles, its last surface point, whether the whole path
-        is straight in its unfolding: it passes no vertex)."""
+        is straight in its unfolding: it passes no vertex, and the path's layout or None). The
+        layout is handed over, not kept: along a curve each path guides the next one once, and
+        the many paths a surface remembers would otherwise each hold one."""
         first, last = self._piece_at(low)[0], self._piece_at(high)[0]
+        layout, self.layout = self.layout, None
         return (self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high),
-                self.bends == 0)
+                self.bends == 0, layout)
 
     @cached_property
     def _cumulative(self):
@@ -375,40 +381,38 @@ class ShortestPaths:
         """The sleeve laid out in the plane: per triangle its three corners as complex numbers,
         in mesh corner order (a list of lists), and the portals between consecutive triangles
         (see `Portals`). The first triangle is placed from its edge lengths (`_placed_alone`)
-        and each next one across the edge it shares with the one before (`_across`), so the two
-        keep the same coordinates for that edge's ends (the funnel compares points for
+        and each next one across the edge it shares with the one before (`_laid_beyond`), so
+        the two keep the same coordinates for that edge's ends (the funnel compares points for
         equality along a run of triangles round a vertex).
 
-        `like`, a sleeve unfolded before (sleeve, corners, portals), lends its layout to the
-        triangles the two have in common at the start, as it is, and at the end, moved rigidly
-        to where the new layout meets it: a reroute or a trial changes a sleeve round a few
-        bends, and only those triangles are laid out again. Plain Python: the sleeves tried
-        are a few dozen triangles, where numpy's per-call cost is most of the work."""
+        `like`, a sleeve unfolded before (sleeve, corners, portals), lends its layout: to the
+        triangles the two have in common at the start (or else to their longest common run),
+        as it is, and to those they have in common at the end, moved rigidly to where the new
+        layout meets them. A reroute or a trial changes a sleeve round a few bends, and a warm
+        start joins a few triangles to the ends of a path found before: only those triangles
+        are laid out again. Plain Python: the sleeves are a few dozen to a few hundred
+        triangles, where numpy's per-call cost is most of the work."""
         sleeve = [int(t) for t in sleeve]
-        corners, gates = self._lent_head(sleeve, like)
+        start, corners, gates = self._lent_run(sleeve, like)
+        vertex_at = self.mesh.triangles.item
+        if start:
+            # lay out the triangles before the lent run backwards from it
+            before, before_gates, row = [], [], corners[0]
+            for j in range(start - 1, -1, -1):
+                later = sleeve[j + 1]
+                placed, k = self._laid_beyond(row, later, sleeve[j])
+                base = 3 * later
+                before_gates.append((vertex_at(base + k), vertex_at(base + (k + 1) % 3),
+                                     (row[k].real, row[k].imag), (row[(k + 1) % 3].real, row[(k + 1) % 3].imag)))
+                before.append(placed)
+                row = placed
+            corners, gates = before[::-1] + corners, before_gates[::-1] + gates
         tail, old_at = self._lent_tail(sleeve, like, len(corners))
-        twin_at, vertex_at = self.topo.twin.item, self.mesh.triangles.item
         row, triangle = corners[-1], sleeve[len(corners) - 1]
         for following in sleeve[len(corners):len(sleeve) - tail]:
+            placed, k = self._laid_beyond(row, triangle, following)
             base = 3 * triangle
-            k = 0
-            while twin_at(base + k) // 3 != following:
-                k += 1
-                if k == 3:
-                    raise ManifoldError(f"geodesic: triangles {triangle} and {following} are not adjacent")
-            right, left = row[k], row[(k + 1) % 3]
-            crossed = self._across(base + k, right, left)
-            if crossed is None:
-                # an edge whose length underflowed to zero gives no direction to place the next
-                # corner by: carry on straight from the third corner through it
-                entry = twin_at(base + k) % 3
-                away = right - row[(k + 2) % 3]
-                away = away / abs(away) if away else 1.0
-                third = right + self.mesh.edge_length.item(3 * following + (entry + 2) % 3) * away
-            else:
-                _, entry, third = crossed
-            placed = [0j, 0j, 0j]
-            placed[entry], placed[(entry + 1) % 3], placed[(entry + 2) % 3] = left, right, third
+            left, right = row[(k + 1) % 3], row[k]
             gates.append((vertex_at(base + (k + 1) % 3), vertex_at(base + k), (left.real, left.imag), (right.real, right.imag)))
             corners.append(placed)
             row, triangle = placed, following
@@ -416,18 +420,56 @@ class ShortestPaths:
             self._moved_tail(sleeve, corners, gates, like, old_at, tail)
         return corners, Portals(len(gates), gates=gates)
 
-    def _lent_head(self, sleeve, like):
-        """The corners and gates of the longest run of `sleeve`, from its start, that `like`
-        (see `unfold`) holds in the same order, or the first triangle placed alone."""
+    def _laid_beyond(self, row, triangle, other):
+        """`other`, a neighbour of `triangle` (laid out at `row`), laid out across the edge they
+        share: (its corners, the corner of `triangle` where that edge starts)."""
+        twin_at, base = self.topo.twin.item, 3 * triangle
+        k = 0
+        while twin_at(base + k) // 3 != other:
+            k += 1
+            if k == 3:
+                raise ManifoldError(f"geodesic: triangles {triangle} and {other} are not adjacent")
+        right, left = row[k], row[(k + 1) % 3]
+        crossed = self._across(base + k, right, left)
+        if crossed is None:
+            # an edge whose length underflowed to zero gives no direction to place the next
+            # corner by: carry on straight from the third corner through it
+            entry = twin_at(base + k) % 3
+            away = right - row[(k + 2) % 3]
+            away = away / abs(away) if away else 1.0
+            third = right + self.mesh.edge_length.item(3 * other + (entry + 2) % 3) * away
+        else:
+            _, entry, third = crossed
+        placed = [0j, 0j, 0j]
+        placed[entry], placed[(entry + 1) % 3], placed[(entry + 2) % 3] = left, right, third
+        return placed, k
+
+    def _lent_run(self, sleeve, like):
+        """(where it starts in `sleeve`, corners, gates) of the run of `sleeve` that `like` (see
+        `unfold`) holds in the same order: the one at its start, else the longest; or the first
+        triangle placed alone."""
         if like is not None:
             old, old_corners, old_portals = like
-            at = old.index(sleeve[0]) if sleeve[0] in old else -1
-            if at >= 0:
-                common, limit = 1, min(len(sleeve), len(old) - at)
-                while common < limit and sleeve[common] == old[at + common]:
+            where = {triangle: i for i, triangle in enumerate(old)}
+            best = (0, 0, 0)                                     # length, start, start in old
+            j = 0
+            while j < len(sleeve):
+                at = where.get(sleeve[j])
+                if at is None:
+                    j += 1
+                    continue
+                common, limit = 1, min(len(sleeve) - j, len(old) - at)
+                while common < limit and sleeve[j + common] == old[at + common]:
                     common += 1
-                return old_corners[at:at + common], old_portals.gates[at:at + common - 1]
-        return [self._placed_alone([sleeve[0]])[0].tolist()], []
+                if common > best[0]:
+                    best = (common, j, at)
+                if j == 0:
+                    break                                        # the start's run is taken
+                j += common
+            common, start, at = best
+            if common:
+                return start, old_corners[at:at + common], old_portals.gates[at:at + common - 1]
+        return 0, [self._placed_alone([sleeve[0]])[0].tolist()], []
 
     @staticmethod
     def _lent_tail(sleeve, like, head):
@@ -488,7 +530,7 @@ class ShortestPaths:
 
     def funnel(self, start, end, portals):
         """Shortest path through the portals (the 'simple stupid funnel'): a list of
-        (2D point, vertex id or −1, portal index). The turn tests are written out: this loop
+        (2D point (x, y), vertex id or −1, portal index). The turn tests are written out: this loop
         runs once per portal of every sleeve tried. `start` and `end` are complex."""
         start, end = (start.real, start.imag), (end.real, end.imag)
         gates = [(-1, -1, start, start)] + portals.gates + [(-1, -1, end, end)]
@@ -531,7 +573,7 @@ class ShortestPaths:
                     continue
             i += 1
         path.append((end, -1, len(portals)))
-        return [(np.array(point), vertex, index) for point, vertex, index in path]
+        return path
 
     # -- locally shortest -------------------------------------------------------------------------
     def _way_round(self, sleeve, first, last, vertex):
@@ -773,7 +815,7 @@ class ShortestPaths:
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
         if guide is not None:
-            start, triangles, end, straight = guide
+            start, triangles, end, straight, layout = guide
             head, tail = self._nearby_sleeve(source, start), self._nearby_sleeve(end, target)
             sleeve = head + triangles[1:] + tail[1:]
             # a straight guide whose ends moved may walk the new line (a guide between the same
@@ -781,11 +823,13 @@ class ShortestPaths:
             # left the guide's end triangle, where the line mostly leaves the joined sleeve
             walk = straight and not (self._same_point(source, start) and self._same_point(target, end))
             best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk,
-                                          walk_first=len(head) > 1 or len(tail) > 1)
+                                          walk_first=len(head) > 1 or len(tail) > 1, like=layout)
         else:
             best = self._global(source, target)
         _, sleeve, corners, portals, path, source, target = best
-        return self._pieces(sleeve, portals, path, source, target)
+        found = self._pieces(sleeve, portals, path, source, target)
+        found.layout = (sleeve, corners, portals)
+        return found
 
     def _global(self, source, target):
         """The shortest path found from scratch: of the routes' locally shortest paths
@@ -1212,7 +1256,7 @@ class ShortestPaths:
             slack = 1e-12 * (direction.real * direction.real + direction.imag * direction.imag)
             if not (np.all(side[:, 0] > slack) and np.all(side[:, 1] < -slack)):
                 return None
-        start, end = np.array([start.real, start.imag]), np.array([end.real, end.imag])
+        start, end = (start.real, start.imag), (end.real, end.imag)
         path = [(start, -1, -1), (end, -1, len(portals))]
         return math.dist(start, end), sleeve, corners, portals, path, source, target
 

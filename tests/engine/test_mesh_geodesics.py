@@ -338,6 +338,7 @@ def test_a_rerouted_sleeve_laid_out_from_the_one_before_is_laid_out_as_afresh():
     its tail moved rigidly) has the corners and gates of a fresh layout to 1e-12 of the path's
     length; along a run of gates a vertex keeps the very same coordinates, as the funnel needs;
     and the funnel's path through it is the fresh one's."""
+    from manifolds.mesh.shortest import _in_plane
     vertices, faces = icosphere(4)
     mesh = MeshSurface(noisy(vertices, 0.02), faces)
     paths = ShortestPaths(mesh)
@@ -357,17 +358,21 @@ def test_a_rerouted_sleeve_laid_out_from_the_one_before_is_laid_out_as_afresh():
             fresh, fresh_portals = paths.unfold(changed)
             lent, lent_portals = paths.unfold(changed, like=(sleeve, corners, portals))
             assert lent[:first] == corners[:first]                      # the head, as it was
-            assert np.abs(np.array(lent) - np.array(fresh)).max() <= 1e-12 * length
+            # the same layout up to a rigid motion (the lent one keeps the old sleeve's frame)
+            turn = (fresh[0][1] - fresh[0][0]) / (lent[0][1] - lent[0][0])
+            assert abs(turn) == pytest.approx(1, rel=1e-12)
+            moved = turn * (np.array(lent) - lent[0][0]) + fresh[0][0]
+            assert np.abs(moved - np.array(fresh)).max() <= 1e-12 * length
             assert [g[:2] for g in lent_portals.gates] == [g[:2] for g in fresh_portals.gates]
-            assert np.abs(lent_portals.ends - fresh_portals.ends).max() <= 1e-12 * length
+            ends = lent_portals.ends[..., 0] + 1j * lent_portals.ends[..., 1]
+            fresh_ends = fresh_portals.ends[..., 0] + 1j * fresh_portals.ends[..., 1]
+            assert np.abs(turn * (ends - lent[0][0]) + fresh[0][0] - fresh_ends).max() <= 1e-12 * length
             for before, after in zip(lent_portals.gates[:-1], lent_portals.gates[1:]):
                 for side in (0, 1):
                     if before[side] == after[side]:
                         assert before[2 + side] == after[2 + side]
-            ends = [(sleeve_ends, layout) for sleeve_ends, layout in ((source, lent[0]), (target, lent[-1]))]
-            a, b = (complex(*(p[1:] @ np.array([[z.real, z.imag] for z in layout]))) for p, layout in ends)
-            lent_path = paths.funnel(a, b, lent_portals)
-            fresh_path = paths.funnel(a, b, fresh_portals)
+            lent_path, fresh_path = (paths.funnel(_in_plane(source, layout[0]), _in_plane(target, layout[-1]), gates)
+                                     for layout, gates in ((lent, lent_portals), (fresh, fresh_portals)))
             assert [v for _, v, _ in lent_path] == [v for _, v, _ in fresh_path]
             tried += 1
     assert tried > 20
