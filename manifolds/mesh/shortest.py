@@ -601,8 +601,10 @@ class ShortestPaths:
         first, last = _run_at(rows, vertex, path[k][2])
         inward = _wedge_offset(view, first, vertex, path[k - 1][0], first_side=True)
         outward = _wedge_offset(view, last, vertex, path[k + 1][0], first_side=False)
-        around = sum(angles[j][rows[j].index(vertex)] for j in range(first, last + 1))
-        return self.mesh.angle_sum[vertex] - (around - inward - outward), first, last
+        around = 0.0
+        for j in range(first, last + 1):
+            around += angles[j][rows[j].index(vertex)]
+        return self.mesh.angle_sum.item(vertex) - (around - inward - outward), first, last
 
     def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False,
                           like=None):
@@ -640,7 +642,7 @@ class ShortestPaths:
             view = self._view(sleeve, corners)
             for k in range(1, len(path) - 1):
                 vertex = path[k][1]
-                if vertex < 0 or vertex in settled or mesh.topology.is_boundary_vertex[vertex]:
+                if vertex < 0 or vertex in settled or mesh.topology.is_boundary_vertex.item(vertex):
                     continue
                 far, first, last = self._far_side_angle(view, path, k)
                 if far < math.pi - ANGLE_SLACK and first > reach:

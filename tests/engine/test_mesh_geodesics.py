@@ -332,50 +332,69 @@ def test_a_warm_start_sleeve_loses_its_loops():
     assert _without_loops([5, 6, 7, 8]) == [5, 6, 7, 8]
 
 
-def test_a_rerouted_sleeve_laid_out_from_the_one_before_is_laid_out_as_afresh():
-    """Rerouted round a bend of a path on a rough sphere (its run of triangles swapped for the
-    other way round the vertex), a sleeve laid out with the old layout lent (its head as it is,
-    its tail moved rigidly) has the corners and gates of a fresh layout to 1e-12 of the path's
-    length; along a run of gates a vertex keeps the very same coordinates, as the funnel needs;
-    and the funnel's path through it is the fresh one's."""
+def _check_lent_layout(paths, changed, like, source, target, scale):
+    """`changed` laid out with `like` lent is its fresh layout up to a rigid motion (the lent one
+    keeps the old sleeve's frame), to 1e-12 of `scale`, with the same gates; along a run of
+    gates a vertex keeps the very same coordinates, as the funnel needs; and the funnel's path
+    from `source` to `target` through it bends at the fresh one's vertices."""
     from manifolds.mesh.shortest import _in_plane
+    fresh, fresh_portals = paths.unfold(changed)
+    lent, lent_portals = paths.unfold(changed, like=like)
+    turn = (fresh[0][1] - fresh[0][0]) / (lent[0][1] - lent[0][0])
+    assert abs(turn) == pytest.approx(1, rel=1e-12)
+    moved = turn * (np.array(lent) - lent[0][0]) + fresh[0][0]
+    assert np.abs(moved - np.array(fresh)).max() <= 1e-12 * scale
+    assert [g[:2] for g in lent_portals.gates] == [g[:2] for g in fresh_portals.gates]
+    ends = lent_portals.ends[..., 0] + 1j * lent_portals.ends[..., 1]
+    fresh_ends = fresh_portals.ends[..., 0] + 1j * fresh_portals.ends[..., 1]
+    assert np.abs(turn * (ends - lent[0][0]) + fresh[0][0] - fresh_ends).max() <= 1e-12 * scale
+    for before, after in zip(lent_portals.gates[:-1], lent_portals.gates[1:]):
+        for side in (0, 1):
+            if before[side] == after[side]:
+                assert before[2 + side] == after[2 + side]
+    lent_path, fresh_path = (paths.funnel(_in_plane(source, layout[0]), _in_plane(target, layout[-1]), gates)
+                             for layout, gates in ((lent, lent_portals), (fresh, fresh_portals)))
+    assert [v for _, v, _ in lent_path] == [v for _, v, _ in fresh_path]
+    return lent
+
+
+def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
+    """On a rough sphere, sleeves laid out with the layout of a path's sleeve lent
+    (`_check_lent_layout`): rerouted round a bend (its run of triangles swapped for the other
+    way round the vertex: the head kept as it is, the tail moved rigidly), and joined to new
+    triangles at both ends as a warm start is (the old sleeve kept as it is, the joins laid out
+    backwards and forwards from it)."""
     vertices, faces = icosphere(4)
     mesh = MeshSurface(noisy(vertices, 0.02), faces)
     paths = ShortestPaths(mesh)
+    twin = mesh.topology.twin
     rng = np.random.default_rng(21)
-    tried = 0
+    rerouted = joined = 0
     for _ in range(12):
         source, target = mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
         length, sleeve, corners, portals, path, source, target = paths._locally_shortest(
             paths.initial_sleeve(source, target), source, target)
+        like = (sleeve, corners, portals)
         rows = mesh.triangles[sleeve].tolist()
         for k in range(1, len(path) - 1):
             first, last = paths._bend_runs((rows,), path)[k - 1][1]
             way = paths._way_round(sleeve, first, last, path[k][1])
             if way is None or first == 0 or last == len(sleeve) - 1:
                 continue
-            changed = paths._replaced(sleeve, [(first, last, way)])
-            fresh, fresh_portals = paths.unfold(changed)
-            lent, lent_portals = paths.unfold(changed, like=(sleeve, corners, portals))
-            assert lent[:first] == corners[:first]                      # the head, as it was
-            # the same layout up to a rigid motion (the lent one keeps the old sleeve's frame)
-            turn = (fresh[0][1] - fresh[0][0]) / (lent[0][1] - lent[0][0])
-            assert abs(turn) == pytest.approx(1, rel=1e-12)
-            moved = turn * (np.array(lent) - lent[0][0]) + fresh[0][0]
-            assert np.abs(moved - np.array(fresh)).max() <= 1e-12 * length
-            assert [g[:2] for g in lent_portals.gates] == [g[:2] for g in fresh_portals.gates]
-            ends = lent_portals.ends[..., 0] + 1j * lent_portals.ends[..., 1]
-            fresh_ends = fresh_portals.ends[..., 0] + 1j * fresh_portals.ends[..., 1]
-            assert np.abs(turn * (ends - lent[0][0]) + fresh[0][0] - fresh_ends).max() <= 1e-12 * length
-            for before, after in zip(lent_portals.gates[:-1], lent_portals.gates[1:]):
-                for side in (0, 1):
-                    if before[side] == after[side]:
-                        assert before[2 + side] == after[2 + side]
-            lent_path, fresh_path = (paths.funnel(_in_plane(source, layout[0]), _in_plane(target, layout[-1]), gates)
-                                     for layout, gates in ((lent, lent_portals), (fresh, fresh_portals)))
-            assert [v for _, v, _ in lent_path] == [v for _, v, _ in fresh_path]
-            tried += 1
-    assert tried > 20
+            lent = _check_lent_layout(paths, paths._replaced(sleeve, [(first, last, way)]), like, source, target, length)
+            assert lent[:first] == corners[:first]
+            rerouted += 1
+        # two new triangles before the start, one after the end
+        before = [t for t in (twin[3 * sleeve[0]:3 * sleeve[0] + 3] // 3).tolist() if t not in sleeve][:1]
+        before += [t for t in (twin[3 * before[0]:3 * before[0] + 3] // 3).tolist() if t not in sleeve + before][:1]
+        after = [t for t in (twin[3 * sleeve[-1]:3 * sleeve[-1] + 3] // 3).tolist() if t not in sleeve + before][:1]
+        changed = before[::-1] + sleeve + after
+        centre = np.array([1.0, 1.0, 1.0]) / 3
+        lent = _check_lent_layout(paths, changed, like, np.concatenate([[changed[0]], centre]),
+                                  np.concatenate([[changed[-1]], centre]), length)
+        assert lent[2:2 + len(sleeve)] == corners
+        joined += 1
+    assert rerouted > 20 and joined == 12
 
 
 def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
