@@ -498,7 +498,7 @@ class ShortestPaths:
         spans = [abs(old_row[i] - old_row[i - 1]) for i in range(3)]
         i = spans.index(max(spans))
         turn = (row[i] - row[i - 1]) / (old_row[i] - old_row[i - 1]) if spans[i] > 0 else 1.0
-        turn /= abs(turn)
+        turn = turn / abs(turn) if turn else 1.0
         shift = row[i] - turn * old_row[i]
         vertex_at, first = self.mesh.triangles.item, len(corners)
         # the joined triangle's vertices, while their runs last into the moved triangles
@@ -529,9 +529,9 @@ class ShortestPaths:
         return local
 
     def funnel(self, start, end, portals):
-        """Shortest path through the portals (the 'simple stupid funnel'): a list of
-        (2D point (x, y), vertex id or −1, portal index). The turn tests are written out: this loop
-        runs once per portal of every sleeve tried. `start` and `end` are complex."""
+        """Shortest path through the portals (the 'simple stupid funnel') from `start` to `end`
+        (complex): a list of (2D point (x, y), vertex id or −1, portal index). The turn tests
+        are written out: this loop runs once per portal of every sleeve tried."""
         start, end = (start.real, start.imag), (end.real, end.imag)
         gates = [(-1, -1, start, start)] + portals.gates + [(-1, -1, end, end)]
         last_gate = len(gates) - 1
@@ -1281,14 +1281,13 @@ class ShortestPaths:
 
     def _leave_source(self, triangle, corners, source, start, line):
         """Where the line from the source (2D, complex: from `start` along `line`) leaves its
-        first triangle (2D `corners`): (the triangles so far, the state of the walk: triangle,
+        first triangle (its `corners`, complex): (the triangles so far, the state of the walk: triangle,
         exit half-edge's corner k, its 2D end points a right of the line and b left of it).
         From a vertex the line may leave through another triangle of its fan, found by turning
         round the vertex."""
         back = line.conjugate()
         slack = 1e-12 * (line.real * line.real + line.imag * line.imag)
-        points = corners                                                 # complex, in corner order
-        side = [(back * (p - start)).imag for p in points]               # > 0: left of the line
+        side = [(back * (p - start)).imag for p in corners]              # > 0: left of the line
         bary = source[1:]
         if np.count_nonzero(bary > 0) == 3:
             if min(abs(c) for c in side) <= slack:
@@ -1297,10 +1296,10 @@ class ShortestPaths:
             if not exits:
                 return None
             k = exits[0]
-            return [triangle], (triangle, k, points[k], points[(k + 1) % 3])
+            return [triangle], (triangle, k, corners[k], corners[(k + 1) % 3])
         j = int(np.argmax(bary))                             # the source vertex's corner
         walked = [triangle]
-        a, b = points[(j + 1) % 3], points[(j + 2) % 3]
+        a, b = corners[(j + 1) % 3], corners[(j + 2) % 3]
         side_a, side_b = side[(j + 1) % 3], side[(j + 2) % 3]
         vertex = self.mesh.triangles.item(3 * triangle + j)
         for _ in range(int(self.vertex_offsets[vertex + 1] - self.vertex_offsets[vertex])):
