@@ -665,10 +665,12 @@ class ShortestPaths:
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
-    def _other_classes(self, best, tightened):
+    def _other_classes(self, best, tightened, passed):
         """Try passing vertices beside the path on their other side: a second geodesic there may
         be shorter. Keeps the shortest found. `tightened` is the trials' memory of stretches
-        (see `_trial`), shared by the routes of one search.
+        (see `_trial`), shared by the routes of one search, and `passed` the sleeves their paths
+        have taken: a route that comes to one of them would go on from there as the route
+        before did (the scan is the same), so it stops and gives None.
 
         Unfolded around a vertex w of angle defect δ = 2π − Θ(w), the other way round w reaches
         the end point turned by δ about w. That moves the straight line from the start, where it
@@ -680,6 +682,9 @@ class ShortestPaths:
         while improved:
             improved = False
             length, sleeve, corners, _, path, source, target = best
+            if tuple(sleeve) in passed:
+                return None
+            passed.add(tuple(sleeve))
             view = self._view(sleeve, corners)
             bends = self._bend_runs(view, path)
             touched = {v for _, v, _ in path}
@@ -835,15 +840,13 @@ class ShortestPaths:
 
     def _global(self, source, target):
         """The shortest path found from scratch: of the routes' locally shortest paths
-        (`_routes`), each distinct one is tried past nearby vertices on their other side
-        (`_other_classes`), and the shortest result is kept."""
-        best, tried, tightened = None, [], {}
+        (`_routes`), each is tried past nearby vertices on their other side (`_other_classes`)
+        until it ends or meets a sleeve a route before it took, and the shortest result is
+        kept."""
+        best, tightened, passed = None, {}, set()
         for route in self._routes(source, target):
-            if route[1] in tried:
-                continue                                   # the same sleeve as a route before
-            tried.append(route[1])
-            route = self._other_classes(route, tightened)
-            if best is None or route[0] < best[0] * (1 - 1e-12):
+            route = self._other_classes(route, tightened, passed)
+            if route is not None and (best is None or route[0] < best[0] * (1 - 1e-12)):
                 best = route
         return best
 
