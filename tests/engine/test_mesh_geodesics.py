@@ -434,6 +434,31 @@ def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     assert len(remembered) > 50 and all(remembered)
 
 
+def test_a_route_that_meets_a_sleeve_an_earlier_route_passed_stops_with_the_same_result(monkeypatch):
+    """On a rough sphere, a global search's routes that come to a sleeve an earlier route's
+    trials passed stop there (some do), and every search ends with the length and triangles of
+    one whose routes each go on to their end."""
+    vertices, faces = icosphere(4)
+    mesh = MeshSurface(noisy(vertices, 0.02), faces)
+    paths = ShortestPaths(mesh)
+    rng = np.random.default_rng(5)
+    pairs = [mesh.at_vertices(rng.choice(len(vertices), 2, replace=False)) for _ in range(16)]
+    scan, stopped = ShortestPaths._other_classes, []
+
+    def counted(self, best, tightened, passed):
+        result = scan(self, best, tightened, passed)
+        stopped.append(result is None)
+        return result
+
+    monkeypatch.setattr(ShortestPaths, "_other_classes", counted)
+    shared = [paths.path(a, b) for a, b in pairs]
+    monkeypatch.setattr(ShortestPaths, "_other_classes", lambda self, best, tightened, passed: scan(self, best, tightened, set()))
+    alone = [paths.path(a, b) for a, b in pairs]
+    assert any(stopped)
+    for one, other in zip(shared, alone):
+        assert one.length == pytest.approx(other.length, rel=1e-12) and np.array_equal(one.triangles, other.triangles)
+
+
 pygeodesic = pytest.importorskip("pygeodesic.geodesic")
 
 
