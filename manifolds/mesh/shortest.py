@@ -450,7 +450,9 @@ class ShortestPaths:
         triangle placed alone."""
         if like is not None:
             old, old_corners, old_portals = like
-            where = {triangle: i for i, triangle in enumerate(old)}
+            # the start's run when there is one, else the longest (a dict only then: a warm start)
+            where = {sleeve[0]: old.index(sleeve[0])} if sleeve[0] in old else \
+                {triangle: i for i, triangle in enumerate(old)}
             best = (0, 0, 0)                                     # length, start, start in old
             j = 0
             while j < len(sleeve):
@@ -1511,14 +1513,13 @@ def _vertex_point(triangle, corners, vertex):
 def _express_in(mesh, point, triangle):
     """The same surface point in barycentrics of `triangle`, if it lies on that triangle's
     boundary (a shared vertex or edge), else None."""
-    here = int(point[0])
-    bary = point[1:]
-    support = [int(mesh.triangles[here, i]) for i in range(3) if bary[i] > 0]
-    corners = list(mesh.triangles[triangle])
-    if not all(v in corners for v in support):
+    here, *bary = point.tolist()
+    vertex_at = mesh.triangles.item
+    support = [(vertex_at(3 * int(here) + i), weight) for i, weight in enumerate(bary) if weight > 0]
+    corners = [vertex_at(3 * triangle + i) for i in range(3)]
+    if not all(v in corners for v, _ in support):
         return None
-    moved = np.zeros(3)
-    for i in range(3):
-        if bary[i] > 0:
-            moved[corners.index(int(mesh.triangles[here, i]))] = bary[i]
-    return np.concatenate([[triangle], moved])
+    moved = [float(triangle), 0.0, 0.0, 0.0]
+    for v, weight in support:
+        moved[1 + corners.index(v)] = weight
+    return np.array(moved)
