@@ -505,19 +505,26 @@ class ShortestPaths:
         vertex_at, first = self.mesh.triangles.item, len(corners)
         # the joined triangle's vertices, while their runs last into the moved triangles
         kept = {vertex_at(3 * sleeve[first - 1] + j): row[j] for j in range(3)}
-        moved_gates = old_portals.gates[at - count:at]
-        for m, ((a, b, c), gate) in enumerate(zip(old_corners[at - count + 1:at + 1], moved_gates)):
+        old_rows, old_gates = old_corners[at - count + 1:at + 1], old_portals.gates[at - count:at]
+        m = 0
+        while kept and m < count:
+            a, b, c = old_rows[m]
             moved = [turn * a + shift, turn * b + shift, turn * c + shift]
-            left_vertex, right_vertex, left, right = gate
-            if kept:
-                ids = [vertex_at(3 * sleeve[first + m] + j) for j in range(3)]
-                moved = [kept.get(v, z) for v, z in zip(ids, moved)]
-                kept = {v: z for v, z in zip(ids, moved) if v in kept}
-                left, right = moved[ids.index(left_vertex)], moved[ids.index(right_vertex)]
-                gates.append((left_vertex, right_vertex, (left.real, left.imag), (right.real, right.imag)))
-            else:
-                gates.append((left_vertex, right_vertex, _moved(left, turn, shift), _moved(right, turn, shift)))
+            ids = [vertex_at(3 * sleeve[first + m] + j) for j in range(3)]
+            moved = [kept.get(v, z) for v, z in zip(ids, moved)]
+            kept = {v: z for v, z in zip(ids, moved) if v in kept}
+            left_vertex, right_vertex, _, _ = old_gates[m]
+            left, right = moved[ids.index(left_vertex)], moved[ids.index(right_vertex)]
+            gates.append((left_vertex, right_vertex, (left.real, left.imag), (right.real, right.imag)))
             corners.append(moved)
+            m += 1
+        # the rest as they were, moved: the gates' points by the same arithmetic as complex
+        # numbers (so they equal the corners bit for bit), written out on the tuples
+        corners.extend([turn * a + shift, turn * b + shift, turn * c + shift] for a, b, c in old_rows[m:])
+        cos, sin, x, y = turn.real, turn.imag, shift.real, shift.imag
+        gates.extend((left_vertex, right_vertex, (cos * lx - sin * ly + x, cos * ly + sin * lx + y),
+                      (cos * rx - sin * ry + x, cos * ry + sin * rx + y))
+                     for left_vertex, right_vertex, (lx, ly), (rx, ry) in old_gates[m:])
 
     def _placed_alone(self, triangles):
         """Each triangle's corners placed in its own plane from its edge lengths, as complex
@@ -1494,12 +1501,6 @@ def _in_plane(point, corners):
     (three complex numbers, in mesh corner order)."""
     a, b, c = point[1:].tolist()
     return a * corners[0] + b * corners[1] + c * corners[2]
-
-
-def _moved(point, turn, shift):
-    """A 2D point (x, y) moved by z ↦ turn · z + shift, as (x, y)."""
-    z = turn * complex(*point) + shift
-    return z.real, z.imag
 
 
 def _vertex_point(triangle, corners, vertex):
