@@ -1358,9 +1358,11 @@ class Portals:
     def _arrays(self):
         if self._build is not None:
             return self._build()
-        vertices = np.array([(left, right) for left, right, _, _ in self.gates], dtype=np.int64).reshape(-1, 2)
-        ends = np.array([(left, right) for _, _, left, right in self.gates], dtype=np.float64).reshape(-1, 2, 2)
-        return vertices, ends
+        # one array of (left vertex, right vertex, left x, y, right x, y) rows (vertex numbers
+        # are exact in floats)
+        rows = np.array([(lv, rv, lx, ly, rx, ry) for lv, rv, (lx, ly), (rx, ry) in self.gates], dtype=np.float64)
+        rows = rows.reshape(-1, 6)
+        return rows[:, :2].astype(np.int64), rows[:, 2:].reshape(-1, 2, 2)
 
     @property
     def vertices(self):
