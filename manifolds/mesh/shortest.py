@@ -70,7 +70,7 @@ class GeodesicPath:
         the many paths a surface remembers would otherwise each hold one."""
         first, last = self._piece_at(low)[0], self._piece_at(high)[0]
         layout, self.layout = self.layout, None
-        return (self.point_at(low), [int(t) for t in self.triangles[first:last + 1]], self.point_at(high),
+        return (self.point_at(low), self.triangles[first:last + 1].tolist(), self.point_at(high),
                 self.bends == 0, layout)
 
     @cached_property
@@ -1142,7 +1142,7 @@ class ShortestPaths:
 
     def _same_point(self, p, q):
         """Whether two surface points are one position (to 1e-12 of the mesh's size)."""
-        return self.mesh._gap(p, q) <= 1e-12 * self.mesh.scale
+        return float(self.mesh._gap(p, q)) <= 1e-12 * self.mesh.scale
 
     def _straight_sleeve(self, sleeve, corners, source, target, retries=2):
         """The triangles that the straight line from `source` towards `target` crosses, when it

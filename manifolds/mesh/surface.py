@@ -391,7 +391,7 @@ class MeshSurface(Space):
         that path's part (`_shared_path`)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
-            if self._close_enough(max(self._gap(a, guide[0]), self._gap(b, guide[2])), near.length):
+            if self._close_enough(self._gap(np.stack([a, b]), np.stack([guide[0], guide[2]])).max(), near.length):
                 return guide
         return None
 
@@ -456,7 +456,8 @@ class MeshSurface(Space):
         return {lane: path for lane, path in zip(lanes, found) if path is not None}
 
     def _gap(self, p, q):
-        return float(np.linalg.norm(self.positions(p) - self.positions(q)))
+        """The 3D distance between surface points p and q (each (..., 4))."""
+        return np.linalg.norm(self.positions(p) - self.positions(q), axis=-1)
 
     @cached_property
     def straightest_geodesic(self):
