@@ -974,11 +974,11 @@ class ShortestPaths:
         triangle, is walked across the triangles, all pairs in step with numpy; where it reaches
         the target's triangle but the segment between the ends, in the walk's own unfolding,
         misses an edge it crossed, it is aimed along that segment and walked again, up to
-        `retries` times (shooting, as `_straight_sleeve` does for one pair). Returns per pair a GeodesicPath where the segment passes strictly inside
-        every edge it crosses, a straight geodesic through no vertex, and no vertex lies beside
-        it that another geodesic might pass on its other side (the test of `_other_classes`);
-        else None (the line met a vertex or the boundary, or ran past the target, or such a
-        vertex is near)."""
+        `retries` times (shooting, as `_straight_sleeve` does for one pair). Returns per pair a
+        GeodesicPath where the segment passes strictly inside every edge it crosses, a straight
+        geodesic through no vertex, and no vertex lies beside it that another geodesic might
+        pass on its other side (the test of `_other_classes`); else None (the line met a vertex
+        or the boundary, or ran past the target, or such a vertex is near)."""
         sources, targets = np.asarray(sources, dtype=np.float64), np.asarray(targets, dtype=np.float64)
         first, goal = sources[:, 0].astype(np.int64), targets[:, 0].astype(np.int64)
         placed = self._placed_alone(first)
@@ -1293,10 +1293,10 @@ class ShortestPaths:
 
     def _leave_source(self, triangle, corners, source, start, line):
         """Where the line from the source (2D, complex: from `start` along `line`) leaves its
-        first triangle (its `corners`, complex): (the triangles so far, the state of the walk: triangle,
-        exit half-edge's corner k, its 2D end points a right of the line and b left of it).
-        From a vertex the line may leave through another triangle of its fan, found by turning
-        round the vertex."""
+        first triangle (its `corners`, complex): (the triangles so far, the state of the walk:
+        triangle, exit half-edge's corner k, its 2D end points a right of the line and b left of
+        it). From a vertex the line may leave through another triangle of its fan, found by
+        turning round the vertex."""
         back = line.conjugate()
         slack = 1e-12 * (line.real * line.real + line.imag * line.imag)
         side = [(back * (p - start)).imag for p in corners]              # > 0: left of the line
