@@ -1,8 +1,9 @@
-"""Mesh geodesics between nearby points against the exact distance: on the benchmark's icospheres
-and noisy sculpt-like spheres, seeded pairs of vertices 0.05 to 0.3 apart (up to about a tenth
-of the sphere's size), each searched from scratch, are compared with pygeodesic's exact (MMP)
-distance and with potpourri3d's EdgeFlipGeodesicSolver (a locally shortest path from its edge
-path), in the same run.
+"""Shortest paths between nearby points against exact distances and potpourri3d's edge flips.
+
+On the benchmark's noisy sculpt-like spheres (and its icospheres), seeded pairs of vertices 0.05
+to 0.3 apart (up to about a tenth of the sphere's size), each searched from scratch, are compared
+with pygeodesic's exact (MMP) distance and with potpourri3d's EdgeFlipGeodesicSolver (a locally
+shortest path from its edge path), in the same run.
 
     python bench/bench_mesh_exact.py [--levels 5 6 7] [--pairs 40] [--kinds sculpt icosphere]
 
