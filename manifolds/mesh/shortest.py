@@ -616,7 +616,7 @@ class ShortestPaths:
         return self.mesh.angle_sum.item(vertex) - (around - inward - outward), first, last
 
     def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False,
-                          like=None):
+                          like=None, undone=-1):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
         path, source, target), or None if the path comes to touch the vertex `avoid`. With
         `walk`, the straight line between the ends in the first unfolding is walked when the
@@ -624,13 +624,16 @@ class ShortestPaths:
         reaches the target straight and shorter, that is the path; where it can be walked but
         bends, its sleeve replaces the first one. `like`, a sleeve unfolded before, lends its
         layout to the first unfolding (see `unfold`); each later one borrows the one before.
+        `undone`, a saddle vertex that the first sleeve passes on the other side from a path
+        found before (a trial), gives None at once when the first path's only bend to reroute
+        is at that vertex: the reroute would take the sleeve back to that path's own.
 
         Every reroute must shorten the path. One that does not (a far-side angle misread where
         bends crowd together) is undone and its vertices are left as they are, so the loop
         cannot cycle."""
         mesh = self.mesh
         kept, settled, changes, walked = None, set(), [], None
-        for _ in range(max_reroutes):
+        for reroutes in range(max_reroutes):
             sleeve, source, target = self._trim_ends(sleeve, source, target)
             corners, portals = self.unfold(sleeve, like)
             if walk and walk_first:
@@ -661,6 +664,8 @@ class ShortestPaths:
                         reach = last
             if not changes:
                 return kept
+            if reroutes == 0 and all(vertex == undone for _, _, _, vertex in changes):
+                return None
             like = (sleeve, corners, portals)
             if walk:
                 walk, (walked, line) = False, self._walked(sleeve, corners, source, target, shorter_than=length)
@@ -717,26 +722,29 @@ class ShortestPaths:
                 way = self._way_round(sleeve, indices[0], indices[-1], vertex)
                 if way is None:
                     continue
-                # past a cone vertex the other geodesic must stay clear of it; past a saddle it
-                # may run through it
-                cone = defect > ANGLE_SLACK
-                result = self._trial(best, view, bends, indices[0], indices[-1], way, vertex if cone else -1, tightened)
+                result = self._trial(best, view, bends, indices[0], indices[-1], way, vertex, defect > ANGLE_SLACK,
+                                     tightened)
                 if result is not None and result[0] < length * (1 - 1e-12):
                     best, improved = result, True
                     break
         return best
 
-    def _trial(self, best, view, bends, first, last, way, avoid, tightened):
+    def _trial(self, best, view, bends, first, last, way, vertex, cone, tightened):
         """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
-        replaced by `way`, or None if that path comes to touch `avoid` or is not shorter.
+        replaced by `way`, the other way round `vertex`, or None once it is found no shorter. Past a
+        cone vertex (`cone`: its angle defect is positive) the other geodesic must stay clear of
+        it, so a path that comes to touch it gives None. Past a saddle it may run through it;
+        but alone, the other side of a saddle is longer (its angle there, the total less the
+        angle on the path's side, is the larger), so a first path whose only bend to reroute is
+        back round it gives None (see `undone` in `_locally_shortest`).
 
         A stretch of the path round the run is tightened first, alone, pinned at the second
         bends on either side of the run. When it still passes the nearer bends as before
         (through the same triangles), the bends outside see the same path, so the whole
         rerouted path is the old one with that stretch replaced: it is tightened whole only
         when that is shorter. Otherwise the stretch widens to twice as many bends. A stretch
-        that comes to touch `avoid` is taken as the whole path's answer (in tests on rough
-        spheres every such decision matched the whole path's).
+        that comes to touch the cone vertex, or gives up at the saddle, is taken as the whole
+        path's answer (in tests on rough spheres every such decision matched the whole path's).
 
         `tightened` keeps the stretches' results (length, sleeve, path) by their triangles and
         pinned ends: after a trial shortens the path, the scan starts again, and a vertex whose
@@ -744,6 +752,7 @@ class ShortestPaths:
         again."""
         length, sleeve, _, _, path, source, target = best
         like = best[1:4]                                   # its layout, lent to the tries
+        avoid, undone = (vertex, -1) if cone else (-1, vertex)
         reach = 2
         while True:
             window = self._window(sleeve, view, bends, path, first, last, source, target, reach)
@@ -755,7 +764,7 @@ class ShortestPaths:
                    window_target.tobytes(), avoid)
             if key not in tightened:
                 piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
-                                               window_source, window_target, avoid, like=like)
+                                               window_source, window_target, avoid, like=like, undone=undone)
                 tightened[key] = None if piece is None else (piece[0], piece[1], piece[4])   # length, sleeve, path
             piece = tightened[key]
             if piece is None:
@@ -765,7 +774,8 @@ class ShortestPaths:
                     return None
                 break
             reach *= 2
-        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid, like=like)
+        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid, like=like,
+                                      undone=undone)
 
     @staticmethod
     def _keeps_ends(piece, window, keep_head, keep_tail):

@@ -400,23 +400,24 @@ def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
 def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     """Trying a vertex's other side first on a stretch of the path pinned at bends two away
     accepts and rejects exactly as tightening the whole rerouted path does (and keeps the same
-    length), on a rough sphere whose paths bend at many saddles; and a trial that takes its
-    stretch from the memory of stretches tightened before decides as one that tightens it
-    afresh."""
+    length), on a rough sphere whose paths bend at many saddles (with the saddles' trials that
+    give up at once, see the next test); and a trial that takes its stretch from the memory of
+    stretches tightened before decides as one that tightens it afresh."""
     from meshes import icosphere
     vertices, faces = icosphere(4)
     mesh = MeshSurface(noisy(vertices, 0.02), faces)
     paths = ShortestPaths(mesh)
     on_stretch, decisions, remembered = ShortestPaths._trial, [], []
 
-    def both(self, best, view, bends, first, last, way, avoid, tightened):
+    def both(self, best, view, bends, first, last, way, vertex, cone, tightened):
         known = len(tightened)
-        quick = on_stretch(self, best, view, bends, first, last, way, avoid, tightened)
+        quick = on_stretch(self, best, view, bends, first, last, way, vertex, cone, tightened)
         if len(tightened) == known:                   # decided from remembered stretches only
-            fresh = on_stretch(self, best, view, bends, first, last, way, avoid, {})
+            fresh = on_stretch(self, best, view, bends, first, last, way, vertex, cone, {})
             remembered.append((quick is None and fresh is None) or (quick is not None and fresh is not None
                                                                     and quick[0] == fresh[0] and quick[1] == fresh[1]))
-        whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6], avoid)
+        whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6],
+                                       vertex if cone else -1)
         shorter = whole is not None and whole[0] < best[0] * (1 - 1e-12)
         decisions.append((self._window(best[1], view, bends, best[4], first, last, best[5], best[6], 2) is not None,
                           quick is not None and quick[0] < best[0] * (1 - 1e-12), shorter))
@@ -432,6 +433,42 @@ def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
     assert len(windowed) > 200 and any(d[2] for d in decisions)
     assert all(quick == whole for _, quick, whole in decisions)
     assert len(remembered) > 50 and all(remembered)
+
+
+def test_a_saddle_passed_the_other_way_gives_up_where_tightening_would_come_back():
+    """On a rough sphere, a locally shortest path's sleeve rerouted the other way round a saddle
+    beside the path: where the tightening told of that saddle (`undone`) gives up at once, the
+    same tightening without it ends where the path began, at its length; elsewhere both end
+    with the same path. Many such reroutes give up (this is where the search saves its work)."""
+    vertices, faces = icosphere(4)
+    mesh = MeshSurface(noisy(vertices, 0.02), faces)
+    paths = ShortestPaths(mesh)
+    rng = np.random.default_rng(13)
+    gave_up = went_on = 0
+    for _ in range(8):
+        source, target = mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
+        length, sleeve, _, _, path, source, target = paths._locally_shortest(
+            paths.initial_sleeve(source, target), source, target)
+        touched = {vertex for _, vertex, _ in path}
+        rows = mesh.triangles[sleeve]
+        for vertex in np.unique(rows).tolist():
+            runs = np.flatnonzero((rows == vertex).any(axis=1))
+            if (vertex in touched or mesh.angle_sum[vertex] <= 2 * math.pi or len(runs) < 2
+                    or runs[-1] - runs[0] != len(runs) - 1 or mesh.topology.is_boundary_vertex[vertex]):
+                continue
+            way = paths._way_round(sleeve, int(runs[0]), int(runs[-1]), vertex)
+            if way is None:
+                continue
+            changed = paths._replaced(sleeve, [(int(runs[0]), int(runs[-1]), way)])
+            told = paths._locally_shortest(changed, source, target, undone=vertex)
+            plain = paths._locally_shortest(changed, source, target)
+            if told is None:
+                assert plain[0] == pytest.approx(length, rel=1e-12)
+                gave_up += 1
+            else:
+                assert told[0] == plain[0] and told[1] == plain[1]
+                went_on += 1
+    assert gave_up > 20 and went_on > 20
 
 
 def test_a_route_that_meets_a_sleeve_an_earlier_route_passed_stops_with_the_same_result(monkeypatch):
