@@ -332,6 +332,19 @@ def test_a_warm_start_sleeve_loses_its_loops():
     assert _without_loops([5, 6, 7, 8]) == [5, 6, 7, 8]
 
 
+def _locally_shortest_on_a_rough_sphere(seed, count):
+    """A rough sphere's ShortestPaths and `count` locally shortest paths on it between seeded
+    vertex pairs, each tightened from its graph search (as `_locally_shortest` returns them)."""
+    vertices, faces = icosphere(4)
+    paths = ShortestPaths(MeshSurface(noisy(vertices, 0.02), faces))
+    rng = np.random.default_rng(seed)
+    found = []
+    for _ in range(count):
+        source, target = paths.mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
+        found.append(paths._locally_shortest(paths.initial_sleeve(source, target), source, target))
+    return paths, found
+
+
 def _check_lent_layout(paths, changed, like, source, target, scale):
     """`changed` laid out with `like` lent is its fresh layout up to a rigid motion (the lent one
     keeps the old sleeve's frame), to 1e-12 of `scale`, with the same gates; along a run of
@@ -364,16 +377,11 @@ def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
     way round the vertex: the head kept as it is, the tail moved rigidly), and joined to new
     triangles at both ends as a warm start is (the old sleeve kept as it is, the joins laid out
     backwards and forwards from it)."""
-    vertices, faces = icosphere(4)
-    mesh = MeshSurface(noisy(vertices, 0.02), faces)
-    paths = ShortestPaths(mesh)
+    paths, found = _locally_shortest_on_a_rough_sphere(21, 12)
+    mesh = paths.mesh
     twin = mesh.topology.twin
-    rng = np.random.default_rng(21)
     rerouted = joined = 0
-    for _ in range(12):
-        source, target = mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
-        length, sleeve, corners, portals, path, source, target = paths._locally_shortest(
-            paths.initial_sleeve(source, target), source, target)
+    for length, sleeve, corners, portals, path, source, target in found:
         like = (sleeve, corners, portals)
         rows = mesh.triangles[sleeve].tolist()
         for k in range(1, len(path) - 1):
@@ -440,15 +448,10 @@ def test_a_saddle_passed_the_other_way_gives_up_where_tightening_would_come_back
     beside the path: where the tightening told of that saddle (`undone`) gives up at once, the
     same tightening without it ends where the path began, at its length; elsewhere both end
     with the same path. Many such reroutes give up (this is where the search saves its work)."""
-    vertices, faces = icosphere(4)
-    mesh = MeshSurface(noisy(vertices, 0.02), faces)
-    paths = ShortestPaths(mesh)
-    rng = np.random.default_rng(13)
+    paths, found = _locally_shortest_on_a_rough_sphere(13, 8)
+    mesh = paths.mesh
     gave_up = went_on = 0
-    for _ in range(8):
-        source, target = mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
-        length, sleeve, _, _, path, source, target = paths._locally_shortest(
-            paths.initial_sleeve(source, target), source, target)
+    for length, sleeve, _, _, path, source, target in found:
         touched = {vertex for _, vertex, _ in path}
         rows = mesh.triangles[sleeve]
         for vertex in np.unique(rows).tolist():
