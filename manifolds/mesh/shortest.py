@@ -731,12 +731,12 @@ class ShortestPaths:
 
     def _trial(self, best, view, bends, first, last, way, vertex, cone, tightened):
         """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
-        replaced by `way`, the other way round `vertex`, or None once it is found no shorter. Past a
-        cone vertex (`cone`: its angle defect is positive) the other geodesic must stay clear of
-        it, so a path that comes to touch it gives None. Past a saddle it may run through it;
-        but alone, the other side of a saddle is longer (its angle there, the total less the
-        angle on the path's side, is the larger), so a first path whose only bend to reroute is
-        back round it gives None (see `undone` in `_locally_shortest`).
+        replaced by `way`, the other way round `vertex`, or None once it is found no shorter.
+        Past a cone vertex (`cone`: its angle defect is positive) the other geodesic must stay
+        clear of it, so a path that comes to touch it gives None. Past a saddle it may run
+        through it; but alone, the other side of a saddle is the longer (its angle there, the
+        total less the angle on the path's side, is the larger), so a first path whose only
+        bend to reroute is back round it gives None (see `undone` in `_locally_shortest`).
 
         A stretch of the path round the run is tightened first, alone, pinned at the second
         bends on either side of the run. When it still passes the nearer bends as before
