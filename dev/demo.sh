@@ -3,6 +3,6 @@
 #   dev/demo.sh [--output DIR] [--resolution W H]
 source "$(dirname "$0")/env.sh"
 
-python="$(ensure_bpy_env "${MANIFOLD_BEZIER_DEMO_BPY:-5.0.1}")"
+python="$(ensure_bpy_env "${MANIFOLD_BEZIER_DEMO_BPY:-5.2.3}")"
 cd "$REPO"
 exec "$python" dev/render_demo.py "$@"

@@ -25,15 +25,30 @@ ensure_system_libs() {
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >&2
 }
 
-find_python311() {
-  local candidate
-  for candidate in "${PYTHON:-}" python3.11 python3; do
+# The Python minor version each bpy release is built for.
+python_for_bpy() {
+  case "$1" in
+    4.*|5.0.*) echo 3.11 ;;
+    *) echo 3.13 ;;
+  esac
+}
+
+# A python of version $1 (3.11, 3.13): $PYTHON_<major><minor> if set, then pythonX.Y on the PATH,
+# then pyenv's installs; says exactly what is missing otherwise.
+find_python() {
+  local want="$1" candidate override="PYTHON_${1/./}"
+  local candidates=("${!override:-}" "python$want" "python3")
+  local root="${PYENV_ROOT:-$HOME/.pyenv}"
+  command -v pyenv >/dev/null && root="$(pyenv root)"
+  candidates+=($(ls -d "$root"/versions/"$want".*/bin/python 2>/dev/null | sort -V -r))
+  for candidate in "${candidates[@]}"; do
     [ -n "$candidate" ] && command -v "$candidate" >/dev/null || continue
-    if "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+    if "$candidate" -c "import sys; sys.exit(sys.version_info[:2] != tuple(map(int, '$want'.split('.'))))" 2>/dev/null; then
       command -v "$candidate"; return 0
     fi
   done
-  echo "bpy wheels need Python 3.11; none found (set PYTHON=/path/to/python3.11)" >&2
+  echo "this bpy release needs Python $want; none found on the PATH or under pyenv" \
+       "(install it, e.g. 'pyenv install $want', or set $override=/path/to/python$want)" >&2
   return 1
 }
 
@@ -42,7 +57,7 @@ ensure_bpy_env() {
   stamp="bpy==$version $(cat "$REPO/dev/requirements-test.txt" | sha1sum | cut -c1-12)"
   if [ ! -x "$env/bin/python" ] || [ "$(cat "$env/.stamp" 2>/dev/null)" != "$stamp" ]; then
     ensure_system_libs
-    local python; python="$(find_python311)"
+    local python; python="$(find_python "$(python_for_bpy "$version")")"
     echo "setting up $env (bpy $version)" >&2
     rm -rf "$env"
     "$python" -m venv "$env"

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # All the tests (engine, Blender, install tiers) on each supported Blender release.
 #   dev/test.sh [pytest arguments]     e.g. dev/test.sh -k sphere
-# MANIFOLD_BEZIER_BPY_VERSIONS overrides the releases (default: the 4.2 LTS and 5.0).
+# MANIFOLD_BEZIER_BPY_VERSIONS overrides the releases (default: 4.2 LTS, the newest 4.5 LTS and 5.2 LTS).
 source "$(dirname "$0")/env.sh"
 
-VERSIONS="${MANIFOLD_BEZIER_BPY_VERSIONS:-4.2.23 5.0.1}"
+VERSIONS="${MANIFOLD_BEZIER_BPY_VERSIONS:-4.2.23 4.5.18 5.2.3}"
 status=0
 summary=()
 for version in $VERSIONS; do
