@@ -112,8 +112,8 @@ def main(argv=None):
         row("  fingerprint", seconds)
         surface, seconds = timed(lambda: extension("manifolds.mesh").MeshSurface(
             read[0], triangles=read[1], triangle_face=read[2], like=surface_before))
-        row(f"  surface set-up after the stroke ({len(surface._recent_paths)} of "
-            f"{len(surface_before._recent_paths)} paths kept)", seconds)
+        row(f"  surface set-up after the stroke ({len(surface._recent[True])} of "
+            f"{len(surface_before._recent[True])} paths kept)", seconds)
         stored = mesh_curves.stored_controls(curve.manifold_bezier)
         controls, seconds = timed(lambda: curves.bind(surface, stored[0] * 1.001, stored[1]))
         row("  rebind 4 control points", seconds)

@@ -26,9 +26,6 @@ from .topology import stable_sort
 ANGLE_SLACK = 1e-9
 #: How many triangles a walk that ran past its target may pass beside it and be walked again.
 REJOIN_REACH = 8
-#: For how many vertices the graph searches of one path keep their steps for each other (about
-#: 2 KB each: a far pair's search expands most of the mesh).
-SHARED_STEPS = 8192
 
 
 @dataclass
@@ -183,13 +180,6 @@ class ShortestPaths:
         return other
 
     # -- the first sleeve ------------------------------------------------------------------------
-    def _vertex_fans(self, vertices):
-        """The triangles (with repeats) round any of `vertices`."""
-        vertices = np.asarray(vertices, dtype=np.int64)
-        low, high = self.vertex_offsets[vertices], self.vertex_offsets[vertices + 1]
-        counts = high - low
-        return self.vertex_halves[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())] // 3
-
     def _ends(self, point):
         """The vertices a surface point reaches straight inside its triangle, with their
         distances: the vertex itself for a point at a vertex, else its triangle's corners."""
@@ -200,19 +190,16 @@ class ShortestPaths:
         distance = np.linalg.norm(self.mesh.vertices[corners] - self.mesh.positions(point), axis=1)
         return dict(zip(corners.tolist(), distance.tolist()))
 
-    def _graph_path(self, source, target, blocked=None, steps_from=None):
+    def _graph_path(self, source, target):
         """A* over the search graph (edges and diagonals) from the source's triangle corners to
-        the target's, with the straight-line distance to the target as its bound, not crossing
-        the triangles in `blocked` (a boolean mask). Returns the vertices and, per step, a
-        half-edge holding its edge (in an open triangle), or −1 − h for the diagonal across
-        half-edge h from the corner opposite it. `steps_from`, a dict, keeps the steps of
-        expanded vertices (the first SHARED_STEPS) for the next search between the same points
-        (the routes round the first one's middle expand mostly the same vertices).
+        the target's, with the straight-line distance to the target as its bound. Returns the
+        vertices and, per step, a half-edge holding its edge (in an open triangle), or −1 − h for
+        the diagonal across half-edge h from the corner opposite it.
 
         Pure Python on purpose: a path between nearby points expands a few hundred vertices,
         where a heap beats vectorised rounds. The diagonals bring the graph's distances closer
         to the surface's, so the sleeve starts round the right side of bumps more often."""
-        mesh, twin, origin = self.mesh, self.topo.twin, self.topo.origin
+        mesh, origin = self.mesh, self.topo.origin
         vertices, offsets, halves = mesh.vertices, self.vertex_offsets, self.vertex_halves
         if self.diagonal_length is None:
             self._measure_graph()
@@ -242,23 +229,15 @@ class ShortestPaths:
                 break
             if reached > cost[vertex]:
                 continue                                   # a stale entry
-            steps = steps_from.get(vertex) if steps_from is not None else None
-            if steps is None:
-                low, high = offsets.item(vertex), offsets.item(vertex + 1)
-                corners = halves[low:high].tolist()
-                steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
-                steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
-                steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
-                if steps_from is not None and len(steps_from) < SHARED_STEPS:
-                    steps_from[vertex] = steps
+            low, high = offsets.item(vertex), offsets.item(vertex + 1)
+            corners = halves[low:high].tolist()
+            steps = [(edge_end_at(h), h, edge_length_at(h)) for h in corners]           # edges, then diagonals
+            steps += [(diagonal_end_at(h), -1 - 3 * (h // 3) - (h + 1) % 3, diagonal_length_at(h)) for h in corners]
+            steps += [(origin.item(h), h, edge_length_at(h)) for h in incoming.get(vertex, ())]
             for end, step, length in steps:
                 through = reached + length
                 if through >= cost.get(end, math.inf):
                     continue
-                if blocked is not None:
-                    step = _open_step(step, twin, blocked)
-                    if step is None:
-                        continue
                 cost[end], parent[end], via[end] = through, vertex, step
                 if end in finish and through + finish[end] < upper:
                     upper, answer = through + finish[end], end
@@ -321,14 +300,14 @@ class ShortestPaths:
                 return 3 * triangle + k
         raise ManifoldError(f"geodesic: triangle {triangle} has no vertex {vertex}")
 
-    def initial_sleeve(self, source, target, blocked=None, steps_from=None):
+    def initial_sleeve(self, source, target):
         """Triangles along the graph search's path: round each vertex of it by the narrower fan,
         from the triangle the path arrived in to the one holding its next step (both triangles
-        of a diagonal). `steps_from` as in `_graph_path`."""
+        of a diagonal)."""
         s_tri, t_tri = int(source[0]), int(target[0])
         if s_tri == t_tri:
             return [s_tri]
-        nodes, steps = self._graph_path(source, target, blocked, steps_from)
+        nodes, steps = self._graph_path(source, target)
         twin = self.topo.twin
         sleeve = [s_tri]
         for node, step in zip(nodes, steps + [None]):
@@ -615,18 +594,14 @@ class ShortestPaths:
             around += angles[j][rows[j].index(vertex)]
         return self.mesh.angle_sum.item(vertex) - (around - inward - outward), first, last
 
-    def _locally_shortest(self, sleeve, source, target, avoid=-1, max_reroutes=10000, walk=False, walk_first=False,
-                          like=None, undone=-1):
+    def _locally_shortest(self, sleeve, source, target, max_reroutes=10000, walk=False, walk_first=False, like=None):
         """Reroute until every bend is locally shortest. Returns (length, sleeve, corners, portals,
-        path, source, target), or None if the path comes to touch the vertex `avoid`. With
-        `walk`, the straight line between the ends in the first unfolding is walked when the
-        first path needs rerouting, or at once with `walk_first` (`_straight_sleeve`): where it
-        reaches the target straight and shorter, that is the path; where it can be walked but
-        bends, its sleeve replaces the first one. `like`, a sleeve unfolded before, lends its
-        layout to the first unfolding (see `unfold`); each later one borrows the one before.
-        `undone`, a saddle vertex that the first sleeve passes on the other side from a path
-        found before (a trial), gives None at once when the first path's only bend to reroute
-        is at that vertex: the reroute would take the sleeve back to that path's own.
+        path, source, target). With `walk`, the straight line between the ends in the first
+        unfolding is walked when the first path needs rerouting, or at once with `walk_first`
+        (`_straight_sleeve`): where it reaches the target straight and shorter, that is the path;
+        where it can be walked but bends, its sleeve replaces the first one. `like`, a sleeve
+        unfolded before, lends its layout to the first unfolding (see `unfold`); each later one
+        borrows the one before.
 
         Every reroute must shorten the path. One that does not (a far-side angle misread where
         bends crowd together) is undone and its vertices are left as they are, so the loop
@@ -645,8 +620,6 @@ class ShortestPaths:
             if kept is not None and length >= kept[0] * (1 - 1e-15):
                 settled.update(vertex for _, _, _, vertex in changes)
                 length, sleeve, corners, portals, path, source, target = kept
-            if any(vertex == avoid for _, vertex, _ in path[1:-1]):
-                return None
             kept = (length, sleeve, corners, portals, path, source, target)
             # reroute round every bend that is not locally shortest at once (their runs do not
             # overlap), then unfold again
@@ -664,8 +637,6 @@ class ShortestPaths:
                         reach = last
             if not changes:
                 return kept
-            if reroutes == 0 and all(vertex == undone for _, _, _, vertex in changes):
-                return None
             like = (sleeve, corners, portals)
             if walk:
                 walk, (walked, line) = False, self._walked(sleeve, corners, source, target, shorter_than=length)
@@ -679,167 +650,20 @@ class ShortestPaths:
             sleeve = self._replaced(sleeve, [change[:3] for change in changes])
         raise ManifoldError("geodesic: no locally shortest path found within the reroute limit")
 
-    def _other_classes(self, best, tightened, passed):
-        """Try passing vertices beside the path on their other side: a second geodesic there may
-        be shorter. Keeps the shortest found. `tightened` is the trials' memory of stretches
-        (see `_trial`), shared by the routes of one search, and `passed` the sleeves their paths
-        have taken: a route that comes to one of them would go on from there as the route
-        before did (the scan is the same), so it stops and gives None.
-
-        Unfolded around a vertex w of angle defect δ = 2π − Θ(w), the other way round w reaches
-        the end point turned by δ about w. That moves the straight line from the start, where it
-        passes w, by at most |δ| · a · b / L (a, b the distances from w to the ends, L the
-        length), so a second straight path can only exist when w lies about that close to the
-        path: only such vertices are tried (`_may_pass_other_side`)."""
-        mesh = self.mesh
-        improved = True
-        while improved:
-            improved = False
-            length, sleeve, corners, _, path, source, target = best
-            if tuple(sleeve) in passed:
-                return None
-            passed.add(tuple(sleeve))
-            view = self._view(sleeve, corners)
-            bends = self._bend_runs(view, path)
-            touched = {v for _, v, _ in path}
-            polyline = np.array([p for p, _, _ in path])
-            runs = {}
-            for j, row in enumerate(view[0]):
-                for vertex in row:
-                    runs.setdefault(vertex, []).append(j)
-            candidates = [v for v in runs if v not in touched]
-            candidates = np.array(candidates, dtype=np.int64)[~mesh.topology.is_boundary_vertex[candidates]]
-            first_place = np.array([runs[v][0] for v in candidates.tolist()], dtype=np.int64)
-            here = np.array(corners)[first_place, np.argmax(mesh.triangles[np.asarray(sleeve)[first_place]] == candidates[:, None], axis=1)]
-            here = np.stack([here.real, here.imag], axis=1)
-            defect = 2 * math.pi - mesh.angle_sum[candidates]
-            near = _may_pass_other_side(_distances_to_polyline(here, polyline), defect, np.linalg.norm(here - polyline[0], axis=1),
-                                        np.linalg.norm(here - polyline[-1], axis=1), length)
-            for vertex, defect in zip(candidates[near].tolist(), defect[near].tolist()):
-                indices = runs[vertex]
-                if len(indices) < 2 or indices[-1] - indices[0] != len(indices) - 1:
-                    continue
-                way = self._way_round(sleeve, indices[0], indices[-1], vertex)
-                if way is None:
-                    continue
-                result = self._trial(best, view, bends, indices[0], indices[-1], way, vertex, defect > ANGLE_SLACK,
-                                     tightened)
-                if result is not None and result[0] < length * (1 - 1e-12):
-                    best, improved = result, True
-                    break
-        return best
-
-    def _trial(self, best, view, bends, first, last, way, vertex, cone, tightened):
-        """The locally shortest path from `best`'s sleeve with its run sleeve[first..last]
-        replaced by `way`, the other way round `vertex`, or None once it is found no shorter.
-        Past a cone vertex (`cone`: its angle defect is positive) the other geodesic must stay
-        clear of it, so a path that comes to touch it gives None. Past a saddle it may run
-        through it; but alone, the other side of a saddle is the longer (its angle there, the
-        total less the angle on the path's side, is the larger), so a first path whose only
-        bend to reroute is back round it gives None (see `undone` in `_locally_shortest`).
-
-        A stretch of the path round the run is tightened first, alone, pinned at the second
-        bends on either side of the run. When it still passes the nearer bends as before
-        (through the same triangles), the bends outside see the same path, so the whole
-        rerouted path is the old one with that stretch replaced: it is tightened whole only
-        when that is shorter. Otherwise the stretch widens to twice as many bends. A stretch
-        that comes to touch the cone vertex, or gives up at the saddle, is taken as the whole
-        path's answer (in tests on rough spheres every such decision matched the whole path's).
-
-        `tightened` keeps the stretches' results (length, sleeve, path) by their triangles and
-        pinned ends: after a trial shortens the path, the scan starts again, and a vertex whose
-        stretch did not change is decided from the same tightened stretch without tightening it
-        again."""
-        length, sleeve, _, _, path, source, target = best
-        like = best[1:4]                                   # its layout, lent to the tries
-        avoid, undone = (vertex, -1) if cone else (-1, vertex)
-        reach = 2
-        while True:
-            window = self._window(sleeve, view, bends, path, first, last, source, target, reach)
-            if window is None:
-                break
-            start, end, window_source, window_target, keep_head, keep_tail, old_length = window
-            stretch = sleeve[start:end + 1]
-            key = (tuple(stretch), first - start, last - start, tuple(way), window_source.tobytes(),
-                   window_target.tobytes(), avoid)
-            if key not in tightened:
-                piece = self._locally_shortest(self._replaced(stretch, [(first - start, last - start, way)]),
-                                               window_source, window_target, avoid, like=like, undone=undone)
-                tightened[key] = None if piece is None else (piece[0], piece[1], piece[4])   # length, sleeve, path
-            piece = tightened[key]
-            if piece is None:
-                return None
-            if self._keeps_ends(piece, stretch, keep_head, keep_tail):
-                if length - old_length + piece[0] >= length * (1 - 1e-12):
-                    return None
-                break
-            reach *= 2
-        return self._locally_shortest(self._replaced(sleeve, [(first, last, way)]), source, target, avoid, like=like,
-                                      undone=undone)
-
-    @staticmethod
-    def _keeps_ends(piece, window, keep_head, keep_tail):
-        """Whether the tightened window `piece` (its length, sleeve and path) still bends first
-        and last at the window's kept bends, reached through the same triangles: each is
-        (vertex, how many of the window's triangles lead to it from the window's near end)."""
-        _, sleeve, path = piece
-        if len(path) < 3:
-            return False
-        if keep_head is not None:
-            vertex, count = keep_head
-            if path[1][1] != vertex or sleeve[:count] != window[:count]:
-                return False
-        if keep_tail is not None:
-            vertex, count = keep_tail
-            if path[-2][1] != vertex or sleeve[-count:] != window[-count:]:
-                return False
-        return True
-
-    @staticmethod
-    def _bend_runs(view, path):
-        """(path index, sleeve run round its vertex) of every bend of the path."""
-        rows = view[0]
-        return [(k, _run_at(rows, vertex, index)) for k, (_, vertex, index) in enumerate(path) if 0 < k < len(path) - 1]
-
-    def _window(self, sleeve, view, bends, path, first, last, source, target, reach):
-        """The stretch of the path that a change of the sleeve run [first, last] is tried on:
-        from the `reach`-th bend before the run to the `reach`-th after, each a vertex pinned
-        in the window's end triangle (or the path's own end where there are fewer bends).
-        Returns (start, end, window source, window target, kept head bend, kept tail bend, old
-        length of the stretch), or None when the window would be the whole path. The kept
-        bends are the next ones inwards: (vertex, how many of the window's triangles lead to
-        it from the window's near end). `bends` are the path's bends (see `_bend_runs`)."""
-        rows = view[0]
-        before = [(k, run) for k, run in bends if run[1] < first]
-        after = [(k, run) for k, run in bends if run[0] > last]
-        if len(before) <= reach and len(after) <= reach:
-            return None
-        start, window_source, keep_head, head = 0, source, None, 0
-        if len(before) > reach:
-            (head, run), (inner, inner_run) = before[-reach - 1], before[-reach]
-            start = run[1]
-            window_source = _vertex_point(sleeve[start], rows[start], path[head][1])
-            keep_head = (path[inner][1], max(inner_run[0] - start + 1, 1))   # runs may share triangles
-        end, window_target, keep_tail, tail = len(sleeve) - 1, target, None, len(path) - 1
-        if len(after) > reach:
-            (inner, inner_run), (tail, run) = after[reach - 1], after[reach]
-            end = run[0]
-            window_target = _vertex_point(sleeve[end], rows[end], path[tail][1])
-            keep_tail = (path[inner][1], max(end - inner_run[1] + 1, 1))
-        old_length = sum(math.dist(path[k][0], path[k + 1][0]) for k in range(head, tail))
-        return start, end, window_source, window_target, keep_head, keep_tail, old_length
-
-    def path(self, source, target, guide=None):
+    def path(self, source, target, guide=None, exact=True):
         """The shortest geodesic from surface point `source` (4,) to `target` (4,).
 
-        `guide`, a stretch of a path found before that this one runs close to (see
-        GeodesicPath.stretch), warm-starts the search: its sleeve, joined to the new end points
-        by the fewest triangles, replaces the global graph search and the tries of other routes
-        (for curves sampled densely, where each path is close to one already found)."""
+        `exact`: the shortest of all paths, certified by the exact search (`exact_paths`).
+        Otherwise a locally shortest one: `guide`, a stretch of a path found before that this one
+        runs close to (see GeodesicPath.stretch), warm-starts it (its sleeve, joined to the new
+        end points by the fewest triangles); without a guide it starts from the graph search's
+        sleeve."""
         mesh = self.mesh
         source, target = np.asarray(source, dtype=np.float64), np.asarray(target, dtype=np.float64)
         if mesh.component[int(source[0])] != mesh.component[int(target[0])]:
             raise ManifoldError("geodesic: the two points lie on different connected components")
+        if exact:
+            return self.exact_paths(source[None], target[None])[0]
         if guide is not None:
             start, triangles, end, straight, layout = guide
             head, tail = self._nearby_sleeve(source, start), self._nearby_sleeve(end, target)
@@ -851,52 +675,44 @@ class ShortestPaths:
             best = self._locally_shortest(_without_loops(sleeve), source, target, walk=walk,
                                           walk_first=len(head) > 1 or len(tail) > 1, like=layout)
         else:
-            best = self._global(source, target)
+            best = self._locally_shortest(self.initial_sleeve(source, target), source, target, walk=True,
+                                          walk_first=True)
         _, sleeve, corners, portals, path, source, target = best
         found = self._pieces(sleeve, portals, path, source, target)
         found.layout = (sleeve, corners, portals)
         return found
 
-    def _global(self, source, target):
-        """The shortest path found from scratch: of the routes' locally shortest paths
-        (`_routes`), each is tried past nearby vertices on their other side (`_other_classes`)
-        until it ends or meets a sleeve a route before it took, and the shortest result is
-        kept."""
-        best, tightened, passed = None, {}, set()
-        for route in self._routes(source, target):
-            route = self._other_classes(route, tightened, passed)
-            if route is not None and (best is None or route[0] < best[0] * (1 - 1e-12)):
-                best = route
-        return best
+    def exact_paths(self, sources, targets):
+        """The shortest paths between many pairs of surface points (n, 4), found together by the
+        exact search (`exact.ExactGeodesics`): each in the sleeve its windows crossed, by the
+        funnel. A pair and its reverse give one path, walked both ways: the search runs from the
+        end whose coordinates sort first."""
+        sources, targets = np.asarray(sources, dtype=np.float64), np.asarray(targets, dtype=np.float64)
+        flip = np.array([tuple(b.tolist()) < tuple(a.tolist()) for a, b in zip(sources, targets)], dtype=bool)
+        starts, ends = np.where(flip[:, None], targets, sources), np.where(flip[:, None], sources, targets)
+        found = []
+        for certificate, reverse in zip(self.mesh.exact_geodesics.solve_many(starts, ends), flip.tolist()):
+            path = self._certified(certificate)
+            found.append(self.reversed(path) if reverse else path)
+        return found
 
-    def _routes(self, source, target):
-        """Locally shortest paths along up to three graph searches. The first is free; the other
-        two may not use the middle of the first path's sleeve: routes on the other side of a
-        hole, handle or bump, which the first search can miss when their lengths nearly tie.
-        One of them keeps a ring of triangles clear of that middle too, so that it goes round
-        whatever lies beside the path rather than along its edge; the other may pass next to
-        the middle (the only way when the ends are hemmed in)."""
-        steps_from = {}
-        first = self._locally_shortest(self.initial_sleeve(source, target, steps_from=steps_from), source, target,
-                                       walk=True, walk_first=True)
-        routes, sleeve = [first], first[1]
-        if len(sleeve) < 8:
-            return routes
-        triangles = self.mesh.triangles
-        margin = len(sleeve) // 4
-        inside = np.asarray(sleeve[margin:len(sleeve) - margin], dtype=np.int64)
-        middle = np.zeros(len(triangles), dtype=bool)
-        middle[inside] = True
-        ring = np.zeros(len(triangles), dtype=bool)           # every triangle touching the middle
-        ring[self._vertex_fans(np.unique(triangles[inside]))] = True
-        ring[[sleeve[0], sleeve[-1]]] = False
-        for blocked in (ring, middle):
-            try:
-                detour = self.initial_sleeve(source, target, blocked, steps_from)
-            except ManifoldError:
-                continue                                       # no way round
-            routes.append(self._locally_shortest(detour, source, target, walk=True, walk_first=True))
-        return routes
+    def reversed(self, path):
+        """The same path walked from its end to its start."""
+        triangles, starts, ends, lengths = path.triangles[::-1], path.end[::-1], path.start[::-1], path.lengths[::-1]
+        return GeodesicPath(triangles.copy(), starts.copy(), ends.copy(), lengths.copy(),
+                            self._first_direction(triangles, starts, ends, lengths), bends=path.bends)
+
+    def _certified(self, certificate):
+        """The GeodesicPath of an exact search's certificate: the funnel's path through its sleeve
+        (no longer than the search's path, which lies in that sleeve, and no shorter than the
+        shortest: the same length)."""
+        sleeve = certificate.sleeve
+        corners, portals = self.unfold(sleeve)
+        path = self.funnel(_in_plane(certificate.source, corners[0]), _in_plane(certificate.target, corners[-1]),
+                           portals)
+        found = self._pieces(sleeve, portals, path, certificate.source, certificate.target)
+        found.layout = (sleeve, corners, portals)
+        return found
 
     def _trim_ends(self, sleeve, source, target):
         """Start in the last sleeve triangle that still contains the source point (it may sit on a
@@ -986,9 +802,8 @@ class ShortestPaths:
         misses an edge it crossed, it is aimed along that segment and walked again, up to
         `retries` times (shooting, as `_straight_sleeve` does for one pair). Returns per pair a
         GeodesicPath where the segment passes strictly inside every edge it crosses, a straight
-        geodesic through no vertex, and no vertex lies beside it that another geodesic might
-        pass on its other side (the test of `_other_classes`); else None (the line met a vertex
-        or the boundary, or ran past the target, or such a vertex is near)."""
+        geodesic through no vertex (locally shortest); else None (the line met a vertex or the
+        boundary, or ran past the target)."""
         sources, targets = np.asarray(sources, dtype=np.float64), np.asarray(targets, dtype=np.float64)
         first, goal = sources[:, 0].astype(np.int64), targets[:, 0].astype(np.int64)
         placed = self._placed_alone(first)
@@ -999,7 +814,7 @@ class ShortestPaths:
         for _ in range(retries + 1):
             reached, crossings = self._walk_lanes(first[todo], placed[todo], start[todo], line[todo], goal[todo])
             own, straight = self._own_segments(targets[todo], start[todo], placed[todo], reached, crossings)
-            sure = straight & ~self._rivalled(first[todo], placed[todo], start[todo], own, crossings)
+            sure = straight
             paths = self._lane_paths(sources[todo], targets[todo], start[todo], own, sure, crossings)
             for lane, path in zip(todo[sure].tolist(), paths):
                 found[lane] = path
@@ -1093,23 +908,6 @@ class ShortestPaths:
             ((back[lane] * (right - start[lane])).imag >= -slack[lane])
         misses = np.bincount(lane, weights=outside, minlength=len(start))
         return own, reached & (misses == 0) & (np.abs(own) > 0)
-
-    def _rivalled(self, first, placed, start, own, crossings):
-        """Per lane, whether a vertex of its walked triangles lies so close to its segment (start
-        to start + own, in its unfolding) that a second geodesic may pass it on its other side
-        (`_may_pass_other_side`)."""
-        mesh = self.mesh
-        lane, triangle, entry, _, _, third = crossings
-        owner = np.concatenate([np.repeat(np.arange(len(first)), 3), lane])
-        vertex = np.concatenate([mesh.triangles[first].ravel(), mesh.triangles.ravel()[3 * triangle + (entry + 2) % 3]])
-        point = np.concatenate([placed.ravel(), third]) - start[owner]
-        length = np.abs(own)[owner]
-        along = (np.conj(own[owner]) * point) / np.maximum(length, 1e-300)
-        to_start, to_end = np.abs(point), np.abs(point - own[owner])
-        distance = np.where((along.real >= 0) & (along.real <= length), np.abs(along.imag), np.minimum(to_start, to_end))
-        defect = 2 * math.pi - mesh.angle_sum[vertex]
-        close = _may_pass_other_side(distance, defect, to_start, to_end, length) & ~mesh.topology.is_boundary_vertex[vertex]
-        return np.bincount(owner, weights=close, minlength=len(first)) > 0
 
     def _lane_paths(self, sources, targets, start, own, straight, crossings):
         """GeodesicPaths of the straight lanes: one piece per triangle, meeting each crossed edge
@@ -1400,36 +1198,6 @@ def _step_back(halves):
     """For half-edges h ≥ 0, the offset to the previous half-edge of the triangle (whose origin
     is the corner opposite h): −1, or +2 for the first of a triangle."""
     return np.where(halves % 3 == 0, 2, -1)
-
-
-def _open_step(step, twin, blocked):
-    """A graph step (see ShortestPaths._graph_path) through triangles not `blocked`: an edge's
-    half-edge or its twin, whichever triangle is open; a diagonal only when both are. None when
-    the step is shut."""
-    half = step if step >= 0 else -1 - step
-    other = twin.item(half)
-    if step < 0:
-        return None if blocked[half // 3] or blocked[other // 3] else step
-    if not blocked[half // 3]:
-        return step
-    return other if other >= 0 and not blocked[other // 3] else None
-
-
-def _may_pass_other_side(distance, defect, to_start, to_end, length):
-    """Whether a vertex of angle defect `defect`, at `distance` from a path of `length` and
-    `to_start`, `to_end` from its ends, is close enough for a second geodesic to pass it on its
-    other side (see ShortestPaths._other_classes): within |δ| · a · b / L, with a margin of 1.5."""
-    return distance <= 1.5 * np.abs(defect) * to_start * to_end / np.maximum(length, 1e-300)
-
-
-def _distances_to_polyline(points, polyline):
-    """Smallest distance from each 2D point (n, 2) to a 2D polyline (k, 2)."""
-    a, b = polyline[:-1], polyline[1:]
-    edge = b - a
-    length2 = np.sum(edge * edge, axis=1)
-    offset = points[:, None] - a                                          # (n, k − 1, 2)
-    s = np.clip(np.sum(offset * edge, axis=2) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    return np.sqrt(np.min(np.sum((offset - s[:, :, None] * edge) ** 2, axis=2), axis=1))
 
 
 def _crossing_fractions(a, b, left, right):

@@ -13,9 +13,10 @@ import numpy as np
 
 from .. import tolerances
 from ..errors import Interrupted, ManifoldError, as_float_array, fail_where
-from ..basic import dynamical
+from ..basic import BasicFunction, dynamical
 from ..space import Space
 from .locate import TriangleGrid, closest_near_vertices, nearest_hit_on_line
+from .exact import ExactGeodesics
 from .shortest import ShortestPaths, unreached
 from .straightest import Straightest
 from .topology import Topology, polygons_to_triangles, weld_vertices
@@ -116,23 +117,22 @@ class MeshSurface(Space):
                 and np.array_equal(other.triangle_face, self.triangle_face))
 
     def _carry_over(self, earlier):
-        """Take over an earlier surface's path graph and the shortest paths that the change of
-        positions cannot have changed (same connectivity)."""
+        """Take over an earlier surface's path graph and the shortest paths of each kind that the
+        change of positions cannot have changed (same connectivity)."""
         if "shortest_paths" in earlier.__dict__:
             self.shortest_paths = earlier.shortest_paths.on(self)
-        kept = earlier._recent_paths
-        if not kept:
-            return
         moved = np.flatnonzero(np.any(earlier.vertices != self.vertices, axis=1))
-        if len(moved):
-            paths = list(kept.values())
-            starts = np.array([[path.triangles[0], *path.start[0]] for path in paths])
-            finishes = np.array([[path.triangles[-1], *path.end[-1]] for path in paths])
-            ends = np.stack([earlier.positions(starts), earlier.positions(finishes)], axis=1)
-            lengths = np.array([path.length for path in paths])
-            untouched = unreached(ends, lengths, self._moved_region(earlier, moved))
-            kept = {key: path for (key, path), keep in zip(kept.items(), untouched) if keep}
-        self._recent_paths.update(kept)
+        region = self._moved_region(earlier, moved) if len(moved) else None
+        for kind, kept in earlier._recent.items():
+            if kept and region is not None:
+                paths = list(kept.values())
+                starts = np.array([[path.triangles[0], *path.start[0]] for path in paths])
+                finishes = np.array([[path.triangles[-1], *path.end[-1]] for path in paths])
+                ends = np.stack([earlier.positions(starts), earlier.positions(finishes)], axis=1)
+                lengths = np.array([path.length for path in paths])
+                untouched = unreached(ends, lengths, region)
+                kept = {key: path for (key, path), keep in zip(kept.items(), untouched) if keep}
+            self._recent[kind].update(kept)
 
     def _moved_region(self, earlier, moved):
         """(points, reach): every triangle with a moved vertex, before or after the move, lies
@@ -267,6 +267,10 @@ class MeshSurface(Space):
         return ShortestPaths(self)
 
     @cached_property
+    def exact_geodesics(self):
+        return ExactGeodesics(self)
+
+    @cached_property
     def straightest(self):
         return Straightest(self)
 
@@ -283,24 +287,47 @@ class MeshSurface(Space):
         if self.should_stop is not None and self.should_stop():
             raise Interrupted(f"{self.name}: geodesic queries stopped on request")
 
-    def path(self, x, y, guide=None):
-        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,); `guide`,
-        a stretch of a nearby path (GeodesicPath.stretch), warm-starts it."""
+    def path(self, x, y, guide=None, exact=True):
+        """The shortest geodesic (a GeodesicPath) between surface points x and y (4,), exact; or,
+        with `exact` off, a locally shortest one, which `guide`, a stretch of a nearby path
+        (GeodesicPath.stretch), warm-starts."""
         self.same_component(np.stack([x, y]), "geodesic end points")
-        return self.shortest_paths.path(x, y, guide)
+        return self.shortest_paths.path(x, y, guide, exact)
 
     def dist(self, x, y):
-        return self._pairs(lambda a, b: self.path(a, b).length, x, y, ())
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
+        return np.array([path.length for path in self._exact_paths(xs, ys)]).reshape(batch)
 
     def log(self, x, y):
         """The initial tangent of the shortest path from x to y, scaled by its length, as a 3D
         vector in the plane of x's triangle (a vertex's cone by the polar map)."""
-        def one(a, b):
-            path = self.path(a, b)
-            start = int(path.triangles[0])
-            direction = self._into_frame(a, start, path.first_direction)
-            return direction * path.length
-        return self._pairs(one, x, y, (3,))
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
+        out = np.array([self._into_frame(a, int(path.triangles[0]), path.first_direction) * path.length
+                        for a, path in zip(xs, self._exact_paths(xs, ys))]).reshape(-1, 3)
+        return out.reshape(batch + (3,))
+
+    def _exact_paths(self, xs, ys):
+        """The exact shortest paths of pairs (n, 4), those remembered taken as they are and the
+        rest found in one exact search (`ShortestPaths.exact_paths`)."""
+        recent = self._recent[True]
+        keys = [(a.tobytes(), b.tobytes()) for a, b in zip(xs, ys)]
+        found, todo = {}, {}
+        for i, key in enumerate(keys):
+            if key in recent:
+                found[key] = recent[key]
+            elif key not in todo:
+                todo[key] = i
+        if todo:
+            rows = np.array(list(todo.values()))
+            for pair in rows.tolist():
+                self.same_component(np.stack([xs[pair], ys[pair]]), "geodesic end points")
+            for key, path in zip(todo, self.shortest_paths.exact_paths(xs[rows], ys[rows])):
+                found[key] = _keep(recent, key, path, self.RECENT_PATHS)
+        return [found[key] for key in keys]
 
     def _into_frame(self, point, triangle, direction):
         """A unit direction at `point`, given in the plane of a triangle touching it, in the
@@ -325,13 +352,24 @@ class MeshSurface(Space):
         return self._pairs(lambda a, b: self.straightest.trace(a, b).point, x, v, (4,))
 
     def geodesic_segment(self, x, y, t):
-        """Φ_t(x, y): the point at arc-length fraction t of the shortest geodesic (Fig. 5).
+        """Φ_t(x, y): the point at arc-length fraction t of the exact shortest geodesic (Fig. 5).
+        Every pair of the batch not remembered and not on a path found before is found in one
+        exact search (`_exact_paths`)."""
+        return self._segment(x, y, t, exact=True)
 
-        The batch is walked along its leading axes with the last one held: the de Casteljau
-        engine puts the parameters there, so each path warm-starts from the previous parameter's
-        path of the same pair (see `_guide`). Those paths are first shot all at once
-        (`_shot_paths`); only the ones not found straight that way are warm-started. A pair that
-        lies on a path found before takes that path's part between them."""
+    def locally_shortest_segment(self, x, y, t):
+        """Φ_t(x, y) along a locally shortest geodesic: the exact one's route where the two agree,
+        found without the certificate (fast, for heavy sculpts and live updates). The batch is
+        walked along its leading axes with the last one held: the de Casteljau engine puts the
+        parameters there, so each path warm-starts from the previous parameter's path of the same
+        pair (see `_guide`). Those paths are first shot all at once (`_shot_paths`); only the ones
+        not found straight that way are warm-started."""
+        return self._segment(x, y, t, exact=False)
+
+    def _segment(self, x, y, t, exact):
+        """Φ_t for either kind of shortest geodesic. A pair that lies on a path found before takes
+        that path's part between them (a part of a shortest path, or of a locally shortest one,
+        is one of the same kind)."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         t = np.asarray(t, dtype=np.float64)
         fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
@@ -340,20 +378,41 @@ class MeshSurface(Space):
         columns = batch[-1] if batch else 1
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, columns, 4) for a in (x, y))
         ts = np.broadcast_to(t, batch).reshape(-1, columns)
-        previous = [None] * columns
-        out = np.empty(xs.shape)
-        shot = self._shot_paths(xs, ys)
+        recent, taken = self._recent[exact], self._taken[exact]
+        found = {}
         for row in range(xs.shape[0]):
             for column in range(columns):
                 a, b = xs[row, column], ys[row, column]
                 key = (a.tobytes(), b.tobytes())
-                path = self._recent_paths.get(key)
+                if key not in found:
+                    path = recent.get(key) or self._part_between(a, b, exact)
+                    if path is not None:
+                        found[key] = path
+        if exact:
+            missing = [(row, column) for row in range(xs.shape[0]) for column in range(columns)
+                       if (xs[row, column].tobytes(), ys[row, column].tobytes()) not in found]
+            if missing:
+                self._checkpoint()
+                where = tuple(np.array(missing).T)
+                for key, path in zip(((a.tobytes(), b.tobytes()) for a, b in zip(xs[where], ys[where])),
+                                     self._exact_paths(xs[where], ys[where])):
+                    found[key] = path
+        else:
+            shot = self._shot_paths(xs, ys)
+        previous = [None] * columns
+        out = np.empty(xs.shape)
+        for row in range(xs.shape[0]):
+            for column in range(columns):
+                a, b = xs[row, column], ys[row, column]
+                key = (a.tobytes(), b.tobytes())
+                path = found.get(key)
                 if path is None:
-                    path = shot.get((row, column)) or self._part_between(a, b)
+                    path = shot.get((row, column))
                     if path is None:
                         self._checkpoint()
-                        path = self.path(a, b, self._guide(a, b, previous[column]))
-                    _keep(self._recent_paths, key, path, self.RECENT_PATHS)
+                        path = self.path(a, b, self._guide(a, b, previous[column]), exact=False)
+                    found[key] = path
+                _keep(recent, key, path, self.RECENT_PATHS)
                 previous[column] = path
                 # Φ_0(x, y) = x and Φ_1(x, y) = y as given, not re-expressed in the path's end
                 # triangles: the next level's paths at t = 0 and 1 are then the remembered ones
@@ -362,33 +421,34 @@ class MeshSurface(Space):
                     out[row, column] = a if fraction == 0.0 else b
                 else:
                     out[row, column] = path.point_at(fraction)
-                    _keep(self._taken_from, out[row, column].tobytes(), (path, fraction, key), self.RECENT_POINTS)
+                    _keep(taken, out[row, column].tobytes(), (path, fraction, key), self.RECENT_POINTS)
         return out.reshape(batch + (4,))
 
-    #: How many recent shortest paths a mesh keeps, by their exact end points (at t = 0 every
-    #: level of the de Casteljau triangle asks again for the paths between the control points),
-    #: and for how many recent points Φ_t gave it keeps the path they lie on.
+    #: How many recent shortest paths a mesh keeps of each kind, by their exact end points (at
+    #: t = 0 every level of the de Casteljau triangle asks again for the paths between the control
+    #: points), and for how many recent points Φ_t gave it keeps the path they lie on.
     RECENT_PATHS = 4096
     RECENT_POINTS = 16384
 
     @cached_property
-    def _recent_paths(self):
-        return OrderedDict()
+    def _recent(self):
+        """Remembered paths by their end points, for exact (True) and locally shortest paths."""
+        return {True: OrderedDict(), False: OrderedDict()}
 
     @cached_property
-    def _taken_from(self):
-        return OrderedDict()
+    def _taken(self):
+        """For recent points Φ_t gave, the path they lie on, by kind as `_recent`."""
+        return {True: OrderedDict(), False: OrderedDict()}
 
     def forget_paths(self):
         """Drop the remembered paths (each query then starts afresh, as in a benchmark)."""
-        self._recent_paths.clear()
-        self._taken_from.clear()
+        for memory in (*self._recent.values(), *self._taken.values()):
+            memory.clear()
 
     def _guide(self, a, b, near):
         """A stretch of a path already found that the path from a to b runs close to: `near`,
         the previous parameter's path of the same pair, unless its ends moved more than half
-        its length; else None (a global search). A pair that lies on one path found before is
-        that path's part (`_shared_path`)."""
+        its length; else None (a global search)."""
         if near is not None:
             guide = near.stretch(0.0, 1.0)
             if self._close_enough(self._gap(np.stack([a, b]), np.stack([guide[0], guide[2]])).max(), near.length):
@@ -400,38 +460,40 @@ class MeshSurface(Space):
         own (or more, arrays): no more than half that length, or four typical edges."""
         return moved <= np.maximum(0.5 * length, 4.0 * self.typical_edge)
 
-    def _shared_path(self, a, b):
+    def _shared_path(self, a, b, exact):
         """When b is the end of the path that a was taken from (by Φ_t of the level below, or of
         the polygon before a subdivision), or a the start of b's: that path and the arc-length
         fractions of a and b on it (a part of a shortest path is the shortest path between its
         points, see ShortestPaths.part). Else None."""
-        first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
+        taken = self._taken[exact]
+        first, second = taken.get(a.tobytes()), taken.get(b.tobytes())
         if first is not None and first[2][1] == b.tobytes():
             return first[0], first[1], 1.0
         if second is not None and second[2][0] == a.tobytes():
             return second[0], 0.0, second[1]
         return None
 
-    def _part_between(self, a, b):
+    def _part_between(self, a, b, exact):
         """The part between a and b of the path found before that they both lie on, or None."""
-        shared = self._shared_path(a, b)
+        shared = self._shared_path(a, b, exact)
         return None if shared is None else self.shortest_paths.part(*shared)
 
     def _on_two_legs(self, a, b):
-        """Whether a was taken from a path that ends where b's path starts: Φ_t of two legs of
-        the level below, which meet at a point of its polygon (the pairs of a subdivision)."""
-        first, second = self._taken_from.get(a.tobytes()), self._taken_from.get(b.tobytes())
+        """Whether a was taken from a locally shortest path that ends where b's path starts: Φ_t
+        of two legs of the level below, which meet at a point of its polygon (the pairs of a
+        subdivision)."""
+        taken = self._taken[False]
+        first, second = taken.get(a.tobytes()), taken.get(b.tobytes())
         return first is not None and second is not None and first[2][1] == second[2][0]
 
     def _shot_paths(self, xs, ys):
-        """Straight shortest paths for pairs (rows × columns of surface points) found all at once
-        (`ShortestPaths.shoot`): {(row, column): path}. A pair is shot when its path is not
-        remembered or asked for before it, is not part of a path found before (`_shared_path`:
-        that one is exact), both its ends lie inside triangles of one component, and it is
-        local: it would warm-start from the previous row's path (its ends as close to that
-        row's as `_close_enough` asks, with that row's chord for the length, no longer than its
-        path), or it lies on two legs that meet (`_on_two_legs`). Pairs not found straight are
-        left to the warm start, or the global search."""
+        """Straight locally shortest paths for pairs (rows × columns of surface points) found all
+        at once (`ShortestPaths.shoot`): {(row, column): path}. A pair is shot when its path is
+        not remembered, is not part of a path found before, both its ends lie inside triangles of
+        one component, and it is local: it would warm-start from the previous row's path (its
+        ends as close to that row's as `_close_enough` asks, with that row's chord for the
+        length), or it lies on two legs that meet (`_on_two_legs`). Pairs not found straight are
+        left to the warm start, or the search."""
         here, there = self.positions(xs), self.positions(ys)
         triangle, target = xs[..., 0].astype(np.int64), ys[..., 0].astype(np.int64)
         chord = np.linalg.norm(there - here, axis=-1)
@@ -441,10 +503,11 @@ class MeshSurface(Space):
         inside = (np.count_nonzero(xs[..., 1:] > 0, axis=-1) == 3) & (np.count_nonzero(ys[..., 1:] > 0, axis=-1) == 3)
         candidates = inside & (self.component[triangle] == self.component[target]) & np.any(self.normal[triangle] != 0, axis=-1)
         seen, lanes = set(), []
+        recent = self._recent[False]
         for row, column in zip(*(index.tolist() for index in np.nonzero(candidates))):
             a, b = xs[row, column], ys[row, column]
             key = (a.tobytes(), b.tobytes())
-            if key not in seen and key not in self._recent_paths and self._shared_path(a, b) is None and \
+            if key not in seen and key not in recent and self._shared_path(a, b, False) is None and \
                     (near[row, column] or self._on_two_legs(a, b)):
                 lanes.append((row, column))
             seen.add(key)
@@ -458,6 +521,11 @@ class MeshSurface(Space):
     def _gap(self, p, q):
         """The 3D distance between surface points p and q (each (..., 4))."""
         return np.linalg.norm(self.positions(p) - self.positions(q), axis=-1)
+
+    @cached_property
+    def locally_shortest_geodesic(self):
+        """Locally shortest geodesics: the shortest path's route without its certificate."""
+        return BasicFunction(self.locally_shortest_segment, self, "locally shortest", symmetric=True)
 
     @cached_property
     def straightest_geodesic(self):

@@ -160,7 +160,7 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     bpy.context.view_layer.update()
     after = next(reversed(mesh_curves._surfaces.values()))
     assert after is not before and after.topology is before.topology
-    assert len(after._recent_paths) == len(before._recent_paths) > 0
+    assert len(after._recent[True]) == len(before._recent[True]) > 0
     assert np.array_equal(curve_points(curve), shape) and curve.manifold_bezier.status == ""
 
 

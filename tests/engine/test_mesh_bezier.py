@@ -33,10 +33,17 @@ def positions(mesh, points):
 
 @contextlib.contextmanager
 def counted(shortest):
-    """While it lasts, record for each path asked of `shortest` whether it is a global search
-    (no guide), and for each pair shot whether a straight path was found."""
+    """While it lasts, record for each locally shortest path asked of `shortest` whether it is
+    searched for from scratch (no guide), and for each pair shot whether a straight path was
+    found."""
     searched, shot, search, shoot = [], [], type(shortest).path, type(shortest).shoot
-    shortest.path = lambda a, b, guide=None: (searched.append(guide is None), search(shortest, a, b, guide))[1]
+
+    def path(a, b, guide=None, exact=True):
+        if not exact:
+            searched.append(guide is None)
+        return search(shortest, a, b, guide, exact)
+
+    shortest.path = path
     shortest.shoot = lambda a, b: (found := shoot(shortest, a, b), shot.extend(p is not None for p in found))[0]
     try:
         yield searched, shot
@@ -68,18 +75,40 @@ def test_subdivision_traces_the_same_curve_closely(sphere, controls):
     assert np.abs(positions(sphere, traced) - positions(sphere, direct)).max() < 0.02
 
 
-def test_phi_gives_its_end_points_as_given(sphere, controls):
+@pytest.mark.parametrize("kind", ["geodesic", "locally_shortest_geodesic"])
+def test_phi_gives_its_end_points_as_given(sphere, controls, kind):
     """Φ_0(x, y) = x and Φ_1(x, y) = y bit for bit (not re-expressed in the path's end triangles),
-    so a cubic searches globally only for its three control-polygon legs, and the levels above
-    reuse those at t = 0 and 1: 2 + 1 new paths per inner parameter, each warm-started or shot
-    with the others of its level."""
+    so the levels above the control polygon reuse its legs at t = 0 and 1."""
     sphere.forget_paths()
-    ends = sphere.geodesic(controls[:-1], controls[1:], np.array([[0.0], [1.0]]))
+    ends = getattr(sphere, kind)(controls[:-1], controls[1:], np.array([[0.0], [1.0]]))
     assert ends[0].tobytes() == controls[:-1].tobytes() and ends[1].tobytes() == controls[1:].tobytes()
+
+
+def test_a_locally_shortest_cubic_searches_only_its_control_polygon(sphere, controls):
+    """A cubic of locally shortest paths searches from scratch only for its three control-polygon
+    legs: 2 + 1 new paths per inner parameter, each warm-started or shot with the others of its
+    level."""
     with counted(sphere.shortest_paths) as (searched, shot):
         sphere.forget_paths()
-        mf.bezier(sphere.geodesic, controls, T)
+        mf.bezier(sphere.locally_shortest_geodesic, controls, T)
     assert sum(searched) == 3 and len(searched) + sum(shot) == 3 + 3 * (len(T) - 2) and sum(shot) > 0
+
+
+def test_an_exact_cubic_searches_each_level_at_once(sphere, controls, monkeypatch):
+    """An exact cubic runs one exact search per level of the de Casteljau triangle, for the pairs
+    of that level it has not met (the legs once, then 2 and 1 per inner parameter). Its control
+    polygon's legs are the locally shortest ones too, and none of its paths is longer than the
+    locally shortest path between the same points."""
+    solver, batches = sphere.exact_geodesics, []
+    solve = type(solver).solve_many
+    monkeypatch.setattr(solver, "solve_many", lambda a, b: (batches.append(len(a)), solve(solver, a, b))[1])
+    sphere.forget_paths()
+    mf.bezier(sphere.geodesic, controls, T)
+    assert batches == [3, 2 * (len(T) - 2), len(T) - 2]
+    exact = dict(sphere._recent[True])
+    for key, path in exact.items():
+        a, b = (np.frombuffer(end) for end in key)
+        assert path.length <= sphere.path(a, b, exact=False).length * (1 + 1e-12)
 
 
 def test_a_part_of_a_shortest_path_is_taken_from_it(sphere, controls):
@@ -91,8 +120,8 @@ def test_a_part_of_a_shortest_path_is_taken_from_it(sphere, controls):
     whole = sphere.path(x, y)
     middle = sphere.geodesic(x, y, 0.3)
     for a, b, share in ((middle, y, 0.7), (x, middle, 0.3)):
-        shared = sphere._shared_path(a, b)
-        assert shared is not None and shared[0] is sphere._recent_paths[(x.tobytes(), y.tobytes())]
+        shared = sphere._shared_path(a, b, True)
+        assert shared is not None and shared[0] is sphere._recent[True][(x.tobytes(), y.tobytes())]
         part = sphere.shortest_paths.part(*shared)
         assert part.length == pytest.approx(share * whole.length, rel=1e-12)
         assert part.length == pytest.approx(sphere.path(a, b).length, rel=1e-12)
@@ -106,28 +135,28 @@ def test_a_part_of_a_shortest_path_is_taken_from_it(sphere, controls):
 
 
 def test_a_subdivision_on_a_smooth_sphere_searches_little_besides_the_control_polygon(sphere, controls):
-    """A subdivision's new pairs lie on one leg of the polygon before (its part) or on two legs
+    """Locally shortest: a subdivision's new pairs lie on one leg of the polygon before (its part) or on two legs
     that meet, local pairs that are shot together: on a smooth sphere nearly all are found
     straight, so little besides the control polygon's three legs is searched for; the curve is
     the one found without shooting (each such pair warm-started or searched for), to 1e-12."""
     shortest = sphere.shortest_paths
     with counted(shortest) as (searched, shot):
         sphere.forget_paths()
-        traced = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+        traced = mf.trace_by_subdivision(sphere.locally_shortest_geodesic, controls, 4)
     assert sum(shot) > 30 and sum(searched) - 3 <= 0.05 * len(shot), (sum(shot), len(shot), sum(searched))
     shortest.shoot = lambda a, b: [None] * len(a)
     try:
         sphere.forget_paths()
-        searched_everywhere = mf.trace_by_subdivision(sphere.geodesic, controls, 4)
+        searched_everywhere = mf.trace_by_subdivision(sphere.locally_shortest_geodesic, controls, 4)
     finally:
         del shortest.shoot
     assert np.abs(positions(sphere, traced) - positions(sphere, searched_everywhere)).max() < 1e-12
 
 
 def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
-    """Every path that a curve finds without a global search (direct evaluation and subdivision),
+    """Every locally shortest path that a curve finds without a search from scratch (direct evaluation and subdivision),
     warm-started from a nearby one, shot with the others of its level, or taken as a part of
-    one found before, is as short as a fresh global search between the same points, to 1e-4
+    one found before, is as short as the exact path between the same points, to 1e-4
     (none tries the other side of the mesh's cone vertices). Before, a warm start joined to a
     short guide could come back to a triangle and hold the path round a vertex: up to 3.8 times
     too long here."""
@@ -140,8 +169,8 @@ def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
     ratios = {"warm": [], "shot": [], "part": []}
     walked = []
 
-    def path(a, b, guide=None):
-        found = search(shortest, a, b, guide)
+    def path(a, b, guide=None, exact=True):
+        found = search(shortest, a, b, guide, exact)
         if guide is not None:
             ratios["warm"].append(found.length / search(shortest, a, b).length)
         return found
@@ -164,13 +193,13 @@ def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
 
     shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part = path, straight_sleeve, shot, part_of
     try:
-        mf.trace_by_subdivision(sphere.geodesic, controls, 5)
+        mf.trace_by_subdivision(sphere.locally_shortest_geodesic, controls, 5)
         sphere.forget_paths()
-        mf.bezier(sphere.geodesic, controls, np.linspace(0, 1, 33))
+        mf.bezier(sphere.locally_shortest_geodesic, controls, np.linspace(0, 1, 33))
     finally:
         del shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part
     counts = {kind: len(found) for kind, found in ratios.items()}
-    assert counts["warm"] > 5 and counts["shot"] > 100 and counts["part"] > 50 and sum(walked) > 20, (counts, sum(walked))
+    assert counts["warm"] >= 3 and counts["shot"] > 100 and counts["part"] > 50 and sum(walked) >= 5, (counts, sum(walked))
     assert max(ratios["warm"] + ratios["shot"] + ratios["part"]) < 1 + 1e-4
 
 

@@ -137,11 +137,11 @@ def test_a_stroke_away_from_a_curve_keeps_its_paths_and_its_shape(sculpted):
     assert after.topology is surface.topology
     assert after.shortest_paths.diagonal_end is surface.shortest_paths.diagonal_end
     assert after.shortest_paths.mesh is after and surface.shortest_paths.mesh is surface
-    assert len(after._recent_paths) == len(surface._recent_paths) > 50
+    assert len(after._recent[True]) == len(surface._recent[True]) > 50
     fresh = MeshSurface(moved, triangles)
     # the shared search graph is measured on the moved surface, when a search first needs it
     assert after.shortest_paths.diagonal_length is None
-    after.shortest_paths.path(*after.at_vertices([0, 1]))
+    after.shortest_paths.path(*after.at_vertices([0, 1]), exact=False)
     assert np.array_equal(after.shortest_paths.diagonal_length, fresh.shortest_paths.diagonal_length)
     assert not np.array_equal(after.shortest_paths.diagonal_length, surface.shortest_paths.diagonal_length)
     kept = curves.evaluate_curve(after, curves.bind(after, surface.positions(controls), controls), samples=24)[0]
@@ -155,7 +155,7 @@ def test_a_stroke_across_a_curve_drops_the_paths_it_reaches(sculpted):
     vertices, triangles, surface, controls, curve = sculpted
     moved = _stroke(vertices, curve[len(curve) * 2 // 3], radius=0.06)
     after = MeshSurface(moved, triangles, like=surface)
-    assert 0 < len(after._recent_paths) < len(surface._recent_paths)
+    assert 0 < len(after._recent[True]) < len(surface._recent[True])
     rebound = curves.bind(after, surface.positions(controls), controls)
     result = curves.evaluate_curve(after, rebound, samples=24)[0]
     fresh = MeshSurface(moved, triangles)
@@ -169,7 +169,7 @@ def test_a_new_connectivity_starts_afresh(sculpted):
     flipped = triangles.copy()
     flipped[:, [1, 2]] = flipped[:, [2, 1]]                     # the same mesh wound the other way
     after = MeshSurface(vertices, flipped, like=surface)
-    assert after.topology is not surface.topology and len(after._recent_paths) == 0
+    assert after.topology is not surface.topology and len(after._recent[True]) == 0
 
 
 def test_unreached_paths_are_those_whose_ellipse_misses_the_change():

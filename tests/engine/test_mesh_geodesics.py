@@ -9,6 +9,7 @@ import pytest
 
 import manifolds as mf
 from manifolds.mesh import MeshSurface, ShortestPaths
+from manifolds.mesh.shortest import _run_at
 from meshes import bumpy_patch, icosphere, noisy, torus
 
 DATA = os.path.join(os.path.dirname(__file__), "..", "data")
@@ -230,10 +231,10 @@ def test_shooting_many_pairs_at_once_finds_the_straight_segments_of_a_plane():
 def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
     """On a coarse icosphere the chord is a rough aim: the second and third walks, aimed along
     the segment in the first walk's own unfolding, find more straight paths than one walk
-    alone. Each path shot is the global search's (lengths to 1e-12, the same triangles): one
-    with a vertex beside it that another geodesic may pass the other way is left to the search
-    (here four of the straight ones are longer than the search's, by up to 6e-5). A pair
-    across the reflex corner of an L-shaped plate has no straight path: None, where the
+    alone. Each path shot is straight (it passes no vertex: locally shortest) and never shorter
+    than the exact path; nearly all are the exact path (lengths to 1e-12, the same triangles),
+    the rest a straight geodesic of another route past a cone vertex, up to 1e-4 longer. A
+    pair across the reflex corner of an L-shaped plate has no straight path: None, where the
     search bends round the corner; so has a pair on two components."""
     mesh = MeshSurface(*icosphere(3))
     shortest = mesh.shortest_paths
@@ -245,11 +246,13 @@ def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
     once = shortest.shoot(sources, targets, retries=0)
     hits = [k for k, path in enumerate(found) if path is not None]
     assert len(hits) > sum(path is not None for path in once) and len(hits) > 30
+    same = 0
     for k in hits:
         exact = shortest.path(sources[k], targets[k])
-        assert found[k].length == pytest.approx(exact.length, rel=1e-12)
-        assert found[k].triangles.tolist() == exact.triangles.tolist()
+        assert found[k].bends == 0 and exact.length * (1 - 1e-12) <= found[k].length <= exact.length * (1 + 1e-4)
+        same += found[k].length <= exact.length * (1 + 1e-12) and found[k].triangles.tolist() == exact.triangles.tolist()
         check_pieces(mesh, found[k])
+    assert same >= 0.9 * len(hits)
     plate = MeshSurface(*grid(8, 1.0, keep=lambda i, j: i < 4 or j < 4))
     (a, b), _ = plate.closest_points([[0.9, 0.1, 0], [0.1, 0.9, 0]])
     assert plate.shortest_paths.shoot(a[None], b[None]) == [None] and plate.path(a, b).bends == 1
@@ -385,7 +388,7 @@ def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
         like = (sleeve, corners, portals)
         rows = mesh.triangles[sleeve].tolist()
         for k in range(1, len(path) - 1):
-            first, last = paths._bend_runs((rows,), path)[k - 1][1]
+            first, last = _run_at(rows, path[k][1], path[k][2])
             way = paths._way_round(sleeve, first, last, path[k][1])
             if way is None or first == 0 or last == len(sleeve) - 1:
                 continue
@@ -405,100 +408,6 @@ def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
     assert rerouted > 20 and joined == 12
 
 
-def test_trials_on_a_stretch_decide_as_trials_on_the_whole_path(monkeypatch):
-    """Trying a vertex's other side first on a stretch of the path pinned at bends two away
-    accepts and rejects exactly as tightening the whole rerouted path does (and keeps the same
-    length), on a rough sphere whose paths bend at many saddles (with the saddles' trials that
-    give up at once, see the next test); and a trial that takes its stretch from the memory of
-    stretches tightened before decides as one that tightens it afresh."""
-    from meshes import icosphere
-    vertices, faces = icosphere(4)
-    mesh = MeshSurface(noisy(vertices, 0.02), faces)
-    paths = ShortestPaths(mesh)
-    on_stretch, decisions, remembered = ShortestPaths._trial, [], []
-
-    def both(self, best, view, bends, first, last, way, vertex, cone, tightened):
-        known = len(tightened)
-        quick = on_stretch(self, best, view, bends, first, last, way, vertex, cone, tightened)
-        if len(tightened) == known:                   # decided from remembered stretches only
-            fresh = on_stretch(self, best, view, bends, first, last, way, vertex, cone, {})
-            remembered.append((quick is None and fresh is None) or (quick is not None and fresh is not None
-                                                                    and quick[0] == fresh[0] and quick[1] == fresh[1]))
-        whole = self._locally_shortest(self._replaced(best[1], [(first, last, way)]), best[5], best[6],
-                                       vertex if cone else -1)
-        shorter = whole is not None and whole[0] < best[0] * (1 - 1e-12)
-        decisions.append((self._window(best[1], view, bends, best[4], first, last, best[5], best[6], 2) is not None,
-                          quick is not None and quick[0] < best[0] * (1 - 1e-12), shorter))
-        if shorter:
-            assert quick is not None and quick[0] == pytest.approx(whole[0], rel=1e-12)
-        return quick
-
-    monkeypatch.setattr(ShortestPaths, "_trial", both)
-    rng = np.random.default_rng(8)
-    for _ in range(6):
-        paths.path(*mesh.at_vertices(rng.choice(len(vertices), 2, replace=False)))
-    windowed = [d for d in decisions if d[0]]
-    assert len(windowed) > 200 and any(d[2] for d in decisions)
-    assert all(quick == whole for _, quick, whole in decisions)
-    assert len(remembered) > 50 and all(remembered)
-
-
-def test_a_saddle_passed_the_other_way_gives_up_where_tightening_would_come_back():
-    """On a rough sphere, a locally shortest path's sleeve rerouted the other way round a saddle
-    beside the path: where the tightening told of that saddle (`undone`) gives up at once, the
-    same tightening without it ends where the path began, at its length; elsewhere both end
-    with the same path. Many such reroutes give up (this is where the search saves its work)."""
-    paths, found = _locally_shortest_on_a_rough_sphere(13, 8)
-    mesh = paths.mesh
-    gave_up = went_on = 0
-    for length, sleeve, _, _, path, source, target in found:
-        touched = {vertex for _, vertex, _ in path}
-        rows = mesh.triangles[sleeve]
-        for vertex in np.unique(rows).tolist():
-            runs = np.flatnonzero((rows == vertex).any(axis=1))
-            if (vertex in touched or mesh.angle_sum[vertex] <= 2 * math.pi or len(runs) < 2
-                    or runs[-1] - runs[0] != len(runs) - 1 or mesh.topology.is_boundary_vertex[vertex]):
-                continue
-            way = paths._way_round(sleeve, int(runs[0]), int(runs[-1]), vertex)
-            if way is None:
-                continue
-            changed = paths._replaced(sleeve, [(int(runs[0]), int(runs[-1]), way)])
-            told = paths._locally_shortest(changed, source, target, undone=vertex)
-            plain = paths._locally_shortest(changed, source, target)
-            if told is None:
-                assert plain[0] == pytest.approx(length, rel=1e-12)
-                gave_up += 1
-            else:
-                assert told[0] == plain[0] and told[1] == plain[1]
-                went_on += 1
-    assert gave_up > 20 and went_on > 20
-
-
-def test_a_route_that_meets_a_sleeve_an_earlier_route_passed_stops_with_the_same_result(monkeypatch):
-    """On a rough sphere, a global search's routes that come to a sleeve an earlier route's
-    trials passed stop there (some do), and every search ends with the length and triangles of
-    one whose routes each go on to their end."""
-    vertices, faces = icosphere(4)
-    mesh = MeshSurface(noisy(vertices, 0.02), faces)
-    paths = ShortestPaths(mesh)
-    rng = np.random.default_rng(5)
-    pairs = [mesh.at_vertices(rng.choice(len(vertices), 2, replace=False)) for _ in range(16)]
-    scan, stopped = ShortestPaths._other_classes, []
-
-    def counted(self, best, tightened, passed):
-        result = scan(self, best, tightened, passed)
-        stopped.append(result is None)
-        return result
-
-    monkeypatch.setattr(ShortestPaths, "_other_classes", counted)
-    shared = [paths.path(a, b) for a, b in pairs]
-    monkeypatch.setattr(ShortestPaths, "_other_classes", lambda self, best, tightened, passed: scan(self, best, tightened, set()))
-    alone = [paths.path(a, b) for a, b in pairs]
-    assert any(stopped)
-    for one, other in zip(shared, alone):
-        assert one.length == pytest.approx(other.length, rel=1e-12) and np.array_equal(one.triangles, other.triangles)
-
-
 pygeodesic = pytest.importorskip("pygeodesic.geodesic")
 
 
@@ -508,8 +417,8 @@ pygeodesic = pytest.importorskip("pygeodesic.geodesic")
     ("Suzanne, subdivided", suzanne),
 ])
 def test_lengths_agree_with_exact_mmp_geodesics(name, build):
-    """For 200 random vertex pairs anywhere on the mesh: relative error ≤ 1e-6 for at least 99%,
-    and never shorter than the exact distance beyond 1e-9 (no path on the surface can be)."""
+    """For 200 random vertex pairs anywhere on the mesh, each path within 1e-9 relative of the
+    exact MMP distance (both exact methods; rounding alone parts them)."""
     vertices, triangles = build()
     mesh = MeshSurface(vertices, triangles)
     exact = pygeodesic.PyGeodesicAlgorithmExact(mesh.vertices, mesh.triangles)
@@ -525,9 +434,7 @@ def test_lengths_agree_with_exact_mmp_geodesics(name, build):
         distance, _ = exact.geodesicDistance(int(i), int(j))
         a, b = mesh.at_vertices(input_of[[i, j]])
         errors.append((paths.path(a, b).length - distance) / distance)
-    errors = np.array(errors)
-    assert errors.min() > -1e-9
-    assert np.mean(np.abs(errors) <= 1e-6) >= 0.99
+    assert np.abs(errors).max() < 1e-9
 
 
 def test_paths_cross_zero_area_faces_and_return_a_surface_polyline():
