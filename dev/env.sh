@@ -52,9 +52,13 @@ find_python() {
   return 1
 }
 
+# One environment per bpy release and version of the test requirements (a checkout with other
+# requirements gets its own, beside this one's).
 ensure_bpy_env() {
-  local version="$1" env="$VENVS/bpy-$1" stamp
-  stamp="bpy==$version $(cat "$REPO/dev/requirements-test.txt" | sha1sum | cut -c1-12)"
+  local version="$1" hash env stamp
+  hash="$(sha1sum < "$REPO/dev/requirements-test.txt" | cut -c1-12)"
+  env="$VENVS/bpy-$version-$hash"
+  stamp="bpy==$version $hash"
   if [ ! -x "$env/bin/python" ] || [ "$(cat "$env/.stamp" 2>/dev/null)" != "$stamp" ]; then
     ensure_system_libs
     local python; python="$(find_python "$(python_for_bpy "$version")")"
@@ -65,4 +69,10 @@ ensure_bpy_env() {
     echo "$stamp" > "$env/.stamp"
   fi
   echo "$env/bin/python"
+}
+
+# The real meshes of dev/real_meshes.py, fetched once with `python` into $VENVS/meshes; prints that
+# directory.
+ensure_real_meshes() {
+  "$1" "$REPO/dev/real_meshes.py" "$VENVS/meshes"
 }

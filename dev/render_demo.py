@@ -163,8 +163,9 @@ def add_mesh_curve(mesh_obj, positions, rgb, **options):
 
 def sculpt_figure(path, resolution):
     """Curves on a bumpy sculpt-like sphere (a Displace modifier on an icosphere): one control
-    polygon joined by the shortest, straightest and tangent-projection geodesics (nearly the same
-    curve here), and a closed C¹ chain drawn as a canal tube."""
+    polygon joined by the shortest and tangent-projection geodesics (nearly the same curve here;
+    on a surface this rough, straightest geodesics reach few of the de Casteljau triangle's points),
+    and a closed C¹ chain drawn as a canal tube."""
     sandbox.fresh_scene()
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=6, radius=1.0)
     sculpt = bpy.context.active_object
@@ -176,7 +177,7 @@ def sculpt_figure(path, resolution):
     displace.texture, displace.strength, displace.mid_level = texture, 0.25, 0.5
     set_material(sculpt, material("Clay", (0.78, 0.74, 0.7)))
     around = np.array([(-0.42, -1.0, 0.2), (-0.2, -1.0, 0.68), (0.2, -1.0, 0.12), (0.42, -1.0, 0.6)])
-    colours = {'SHORTEST': (0.85, 0.18, 0.12), 'STRAIGHTEST': (0.15, 0.3, 0.75), 'TANGENT_PROJECTION': (0.2, 0.6, 0.3)}
+    colours = {'SHORTEST': (0.85, 0.18, 0.12), 'TANGENT_PROJECTION': (0.2, 0.6, 0.3)}
     for geodesic, rgb in colours.items():
         add_mesh_curve(sculpt, around, rgb, geodesic=geodesic, samples=160, offset=0.01, bevel_depth=0.01)
     for i, point in enumerate(bpy.context.active_object.manifold_bezier.controls):

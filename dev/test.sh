@@ -9,6 +9,7 @@ status=0
 summary=()
 for version in $VERSIONS; do
   python="$(ensure_bpy_env "$version")"
+  export MANIFOLD_BEZIER_MESHES="${MANIFOLD_BEZIER_MESHES:-$(ensure_real_meshes "$python")}"
   echo "=== Blender $version ==="
   set +e
   (cd "$REPO" && MANIFOLD_BEZIER_REQUIRE_BPY=1 "$python" -m pytest -p no:cacheprovider "$@")

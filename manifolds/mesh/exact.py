@@ -95,17 +95,12 @@ class ExactGeodesics:
         triangle at y > 0); per vertex its corners counter-clockwise (offsets (V + 1,) into one
         array); per corner the angle at which it starts round its vertex."""
         if self._tables is None:
-            self._tables = self._frames(), *self._fans()
-            # a search's vertices get columns of its distance table by this map (0: none yet)
+            self._tables = self.mesh.frames, *self._fans()
+            # per search, reset after it: the columns of its distance table its vertices have (0:
+            # none yet), and the triangles holding its targets
             self.column = np.zeros(len(self.vertices), dtype=np.int64)
+            self.target_mark = np.zeros(len(self.triangles), dtype=bool)
         return self._tables
-
-    def _frames(self):
-        a = self.edge_length.reshape(-1, 3)
-        b, c = a[:, [1, 2, 0]], a[:, [2, 0, 1]]
-        x = (a * a + c * c - b * b) / (2.0 * np.maximum(a, _TINY))
-        y = np.sqrt(np.maximum(c * c - x * x, 0.0))
-        return np.stack([a.ravel(), x.ravel(), y.ravel()], axis=1)
 
     def _fans(self):
         """Every vertex's fan at once, by rotating all its start corners in step."""
@@ -137,11 +132,14 @@ class ExactGeodesics:
         """Certificates for many pairs of surface points (n, 4) at once, searched in the same
         batches."""
         self.tables()
-        search = _Search(self, np.asarray(sources, dtype=np.float64), np.asarray(targets, dtype=np.float64))
+        # coordinates a rounding below 0 are 0 (points computed on the surface, not given)
+        sources, targets = (self.mesh.project(np.asarray(p, dtype=np.float64)) for p in (sources, targets))
+        search = _Search(self, sources, targets)
         try:
             return search.run()
         finally:
             self.column[search.columned] = 0
+            self.target_mark[search.marked] = False
 
 
 class _Search:
@@ -167,9 +165,13 @@ class _Search:
         self.columned = np.zeros(0, dtype=np.int64)  # vertices given a column, in column order from 1
         self.dist = np.full((count, 64), np.inf)     # column 0 stays infinite: vertices not met
         self.target_triangles = [_containing(solver, t) for t in targets]
-        triangle_count = len(solver.triangles)
-        self.target_keys = np.unique(np.array([q * triangle_count + t for q, found in enumerate(self.target_triangles)
-                                               for t, _ in found], dtype=np.int64))
+        # the searches whose targets each marked triangle holds, with the target's barycentrics there
+        self.targets_in = {}
+        for q, found in enumerate(self.target_triangles):
+            for triangle, bary in found:
+                self.targets_in.setdefault(triangle, []).append((q, bary))
+        self.marked = np.fromiter(self.targets_in, dtype=np.int64, count=len(self.targets_in))
+        solver.target_mark[self.marked] = True
         self.target_vertex = np.array([_vertex_of(solver, t) for t in targets], dtype=np.int64)
 
     def run(self):
@@ -414,11 +416,12 @@ class _Search:
         owner = np.repeat(np.arange(len(vertex)), counts)
         fan = self.fan_corners[np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
         # a target in one of the vertex's triangles is reached straight from it there
-        keys = query[owner] * len(solver.triangles) + fan // 3
-        for i in np.flatnonzero(np.isin(keys, self.target_keys)).tolist():
-            q, e = int(query[owner[i]]), int(owner[i])
-            gap = float(np.linalg.norm(solver.vertices[vertex[e]] - self.goal[q]))
-            self._offer(q, float(floats[e, E_DIST]) + gap, ("vertex", int(fan[i]), int(-1 - ids[e])))
+        for i in np.flatnonzero(solver.target_mark[fan // 3]).tolist():
+            e = int(owner[i])
+            for q, _ in self.targets_in[int(fan[i]) // 3]:
+                if q == query[e]:
+                    gap = float(np.linalg.norm(solver.vertices[vertex[e]] - self.goal[q]))
+                    self._offer(q, float(floats[e, E_DIST]) + gap, ("vertex", int(fan[i]), int(-1 - ids[e])))
         start = self.corner_start[fan]
         angle = solver.corner_angle[fan]
         back = (self.corner_start[ints[:, E_CORNER]] + floats[:, E_BACK])[owner] - start
@@ -490,9 +493,9 @@ class _Search:
         self.windows.append((floats, ints))
         self.window_count += count
         self.windows_of += np.bincount(query, minlength=len(self.windows_of))
-        triangle_keys = query * len(solver.triangles) + half // 3
-        if np.isin(triangle_keys, self.target_keys).any():
-            self._sees_target(triangle_keys, half, query, frame, floats, ids)
+        marked = solver.target_mark[half // 3]
+        if marked.any():
+            self._sees_target(np.flatnonzero(marked), half, query, frame, floats, ids)
         w = corner_vertex[prv]
         wx, wy = frame[:, 1], frame[:, 2]
         # where the ray from S through w crosses the edge (a degenerate triangle hides w)
@@ -556,13 +559,13 @@ class _Search:
             twins[index], ints[rows, VERTEX], ids[rows], query[rows])
         self._push("w", children, links)
 
-    def _sees_target(self, triangle_keys, half, query, frame, floats, ids):
-        """Offer each search's target through every window of its triangles whose interval it lies
-        behind."""
-        for i in np.flatnonzero(np.isin(triangle_keys, self.target_keys)).tolist():
-            q, triangle, k = int(query[i]), int(half[i]) // 3, int(half[i]) % 3
-            for other, bary in self.target_triangles[q]:
-                if other != triangle:
+    def _sees_target(self, rows, half, query, frame, floats, ids):
+        """Offer each search's target through every window (of `rows`, in marked triangles) of its
+        triangles whose interval it lies behind."""
+        for i in rows.tolist():
+            triangle, k = int(half[i]) // 3, int(half[i]) % 3
+            for q, bary in self.targets_in[triangle]:
+                if q != query[i]:
                     continue
                 length, wx, wy = frame[i]
                 px = bary[(k + 1) % 3] * length + bary[(k + 2) % 3] * wx
@@ -616,19 +619,23 @@ class _Search:
 def _shadow(back, total, angle, boundary):
     """The angles [first, last] (first > last: none) within fan corners of `angle` of their
     vertices' shadows, `back` being the direction to the source measured from each corner's first
-    edge. An interior vertex of angle sum Θ: [back + π, back + Θ − π], modulo Θ; a boundary vertex
-    (its fan running from one boundary edge to the other): every direction at least π from back
-    (the hull of the two parts a corner may hold). Widened by the slack."""
-    first, last = np.full(len(back), np.inf), np.full(len(back), -np.inf)
-    low, high = back + math.pi - SHADOW_SLACK, back + total - math.pi + SHADOW_SLACK
-    for turn in (-1.0, 0.0, 1.0):
-        a, b = np.maximum(low + turn * total, 0.0), np.minimum(high + turn * total, angle)
-        meets = (a <= b) & ~boundary
-        first, last = np.where(meets, np.minimum(first, a), first), np.where(meets, np.maximum(last, b), last)
-    below = boundary & (back - math.pi + SHADOW_SLACK >= 0.0)
-    above = boundary & (back + math.pi - SHADOW_SLACK <= angle)
-    first = np.where(below, 0.0, np.where(above, np.maximum(back + math.pi - SHADOW_SLACK, 0.0), first))
-    last = np.where(above, angle, np.where(below, np.minimum(back - math.pi + SHADOW_SLACK, angle), last))
+    edge. An interior vertex of angle sum Θ: [back + π, back + Θ − π], modulo Θ (narrower than Θ,
+    so at most its start and its wrapped end meet the corner); a boundary vertex (its fan running
+    from one boundary edge to the other): every direction at least π from back (the hull of the
+    two parts a corner may hold). Widened by the slack."""
+    width = total - 2.0 * math.pi + 2.0 * SHADOW_SLACK
+    low = np.mod(back + math.pi - SHADOW_SLACK, total)
+    wrapped = low + width - total                     # ≥ 0: the shadow wraps past the fan's start
+    meets = low <= angle
+    first = np.where(wrapped >= 0.0, 0.0, np.where(meets, low, np.inf))
+    last = np.minimum(np.where(meets, low + width, np.where(wrapped >= 0.0, wrapped, -np.inf)), angle)
+    if boundary.any():
+        below = back - math.pi + SHADOW_SLACK >= 0.0
+        above = back + math.pi - SHADOW_SLACK <= angle
+        first = np.where(boundary, np.where(below, 0.0, np.where(above, np.maximum(back + math.pi - SHADOW_SLACK, 0.0),
+                                                                  np.inf)), first)
+        last = np.where(boundary, np.where(above, angle, np.where(below, np.minimum(back - math.pi + SHADOW_SLACK, angle),
+                                                                   -np.inf)), last)
     return first, last
 
 
@@ -651,22 +658,23 @@ def _row(blocks, index):
 
 def _containing(solver, point):
     """[(triangle, barycentric (3,))] of every triangle that holds the surface point."""
-    triangle, bary = int(point[0]), np.asarray(point[1:], dtype=np.float64)
-    support = np.flatnonzero(bary > 0)
+    triangle = int(point[0])
+    bary = [float(b) for b in point[1:]]
+    support = [k for k in range(3) if bary[k] > 0]
     if len(support) == 3:
-        return [(triangle, bary)]
+        return [(triangle, np.array(bary))]
     if len(support) == 1:
         out = []
-        for corner in solver.topo.fan(int(solver.triangles[triangle, support[0]])):
+        for corner in solver.topo.fan(solver.triangles.item(3 * triangle + support[0])):
             weights = np.zeros(3)
             weights[corner % 3] = 1.0
             out.append((corner // 3, weights))
         return out
-    k = int(np.flatnonzero(bary == 0)[0])        # the corner opposite the edge
-    out = [(triangle, bary)]
-    twin = int(solver.twin[3 * triangle + (k + 1) % 3])
+    k = next(k for k in range(3) if bary[k] <= 0)    # the corner opposite the edge
+    out = [(triangle, np.array(bary))]
+    twin = solver.twin.item(3 * triangle + (k + 1) % 3)
     if twin >= 0:
-        j = twin % 3                              # the twin runs from corner k + 2 to corner k + 1
+        j = twin % 3                                  # the twin runs from corner k + 2 to corner k + 1
         weights = np.zeros(3)
         weights[j], weights[(j + 1) % 3] = bary[(k + 2) % 3], bary[(k + 1) % 3]
         out.append((twin // 3, weights))

@@ -144,18 +144,8 @@ class ShortestPaths:
 
         For half-edge u → v of a triangle u v p, p sits at (x, y) from u along u → v, y > 0;
         the twin's far corner q sits at (|uv| − x', −y') with the twin's own (x', y')."""
-        edge = self.mesh.edge_length
-        after, before = _rolled(edge, 1), _rolled(edge, 2)             # |vp|, |pu|
-        before *= before
-        x = after
-        x *= -after
-        x += before
-        x += edge * edge
-        x /= np.where(edge > 0, 2.0 * edge, 1.0)
-        y = before
-        y -= x * x
-        np.maximum(y, 0.0, out=y)
-        np.sqrt(y, out=y)
+        frames = self.mesh.frames
+        edge, x, y = frames[:, 0], frames[:, 1], frames[:, 2]
         twin = self.topo.twin
         inner = twin >= 0
         far = (x + 1j * y)[np.where(inner, twin, 0)]                    # one gather for both
@@ -506,14 +496,13 @@ class ShortestPaths:
                      for left_vertex, right_vertex, (lx, ly), (rx, ry) in old_gates[m:])
 
     def _placed_alone(self, triangles):
-        """Each triangle's corners placed in its own plane from its edge lengths, as complex
+        """Each triangle's corners placed in its own plane (`MeshSurface.frames`), as complex
         numbers (n, 3): corner 0 at 0, corner 1 on the positive real axis, corner 2 above it
         (triangles are counter-clockwise about their normals)."""
-        a, b, c = self.mesh.edge_length.reshape(-1, 3)[triangles].T        # |01|, |12|, |20|
-        x = (a * a + c * c - b * b) / np.where(a > 0, 2 * a, 1.0)
-        local = np.zeros((len(triangles), 3), dtype=np.complex128)
-        local[:, 1] = a
-        local[:, 2] = x + 1j * np.sqrt(np.maximum(c * c - x * x, 0.0))
+        length, x, y = self.mesh.frames[3 * np.asarray(triangles, dtype=np.int64)].T
+        local = np.zeros((len(length), 3), dtype=np.complex128)
+        local[:, 1] = length
+        local[:, 2] = x + 1j * y
         return local
 
     def funnel(self, start, end, portals):
@@ -848,7 +837,7 @@ class ShortestPaths:
         lane, entered triangle, the twin's corner index there, the edge's 2D ends left and right
         of the line and the triangle's third corner, each an array over every step of every
         lane, in lane order and each lane's in walking order)."""
-        twin, edge_length = self.topo.twin, self.mesh.edge_length
+        twin, edge_length, frames = self.topo.twin, self.mesh.edge_length, self.mesh.frames
         back = np.conj(line)
         reach2 = (line * back).real
         slack, beyond = 1e-12 * reach2, 1.5 * reach2
@@ -870,10 +859,9 @@ class ShortestPaths:
             open_edge = (other >= 0) & (base > 0)
             other = np.where(open_edge, other, 0)
             entry = other % 3
-            to_third, from_right = edge_length[other - entry + (entry + 2) % 3], edge_length[other - entry + (entry + 1) % 3]
             base = np.where(open_edge, base, 1.0)
-            x = (to_third * to_third - from_right * from_right + base * base) / (2.0 * base)
-            third = left + (right - left) * (x + 1j * np.sqrt(np.maximum(to_third * to_third - x * x, 0.0))) / base
+            frame = frames[other]
+            third = left + (right - left) * (frame[:, 1] + 1j * frame[:, 2]) / base
             triangle = other // 3
             steps.append((lane, triangle, entry, left, right, third))
             seen = back[lane] * (third - start[lane])               # along the line, and to its left
@@ -1085,19 +1073,17 @@ class ShortestPaths:
     def _across(self, half, a, b):
         """Cross half-edge `half`, placed in 2D from a to b (complex numbers), into its twin's
         triangle: (that triangle, the twin's corner index, the 2D position of the third corner,
-        left of b → a, placed from the neighbour's edge lengths), or None at the boundary or a
-        zero-length edge."""
+        left of b → a, placed from the twin's frame), or None at the boundary or a zero-length
+        edge."""
         other = self.topo.twin.item(half)
-        length_at = self.mesh.edge_length.item
-        base = length_at(half)
-        if other < 0 or base == 0.0:
+        if other < 0:
+            return None
+        frame = self.mesh.frames
+        base = frame.item(3 * other)
+        if base == 0.0:
             return None
         triangle, entry = divmod(other, 3)
-        to_c = length_at(3 * triangle + (entry + 2) % 3)              # c → b
-        from_a = length_at(3 * triangle + (entry + 1) % 3)            # a → c
-        along = (to_c * to_c - from_a * from_a + base * base) / (2.0 * base)
-        up = math.sqrt(max(to_c * to_c - along * along, 0.0))
-        return triangle, entry, b + (a - b) * complex(along, up) / base
+        return triangle, entry, b + (a - b) * complex(frame.item(3 * other + 1), frame.item(3 * other + 2)) / base
 
     def _leave_source(self, triangle, corners, source, start, line):
         """Where the line from the source (2D, complex: from `start` along `line`) leaves its

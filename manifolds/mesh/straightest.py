@@ -2,21 +2,44 @@
 
 exp(x, v) walks from surface point x in tangent direction v for length |v|: straight inside a
 triangle, straight in the unfolding across an edge, and through a vertex of total angle Θ so that
-the angles on its left and right are both Θ/2. At the mesh boundary the walk stops and says so.
+the angles on its left and right are both Θ/2. At the mesh boundary the walk stops and says so;
+through a boundary vertex it goes on straight (π from the direction it came from) where the
+surface holds that direction, as along a straight boundary edge.
+
+The walk lays its triangles out in one plane along its own straight ray (a *development*): each
+triangle across the edge it shares with the one before, and past a vertex the triangle it leaves
+by turned so that the ray goes on straight. A point of a triangle the walk crossed then has one
+position in that plane, which is how log finds the direction whose walk reaches a point
+(shooting). The layout takes each triangle's shape from its 3D corners (`MeshSurface.frames`), so
+slivers keep their digits.
 
 Tangent vectors at x are 3D vectors in the plane of x's own triangle. At a vertex, directions
 follow Polthier and Schmies' polar map: the angle a vector makes with the triangle's first edge,
-scaled by Θ/2π, is its angle around the vertex, so the whole cone of directions is covered. At a
-point on an edge a vector may point into the neighbouring triangle, rotated about the edge.
+scaled by Θ/2π, is its angle around the vertex (unscaled at a boundary vertex, whose directions
+run from one boundary edge to the other). At a point on an edge a vector may point into the
+neighbouring triangle, rotated about the edge.
 """
 
+import cmath
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-#: Barycentric coordinates below this count as zero: the walk has reached an edge or a vertex.
+from ..errors import ManifoldError
+
+#: Barycentric coordinates below this count as zero: a point on an edge or at a vertex.
 ON_EDGE = 1e-12
+#: A vertex this close to the ray (relative to its distance along it) lies on the ray.
+ON_RAY = 1e-13
+#: log: how close (relative to the distance) the walk must pass the target, how many shots refine
+#: one direction; where that fails, how many directions within how far (radians) of the shortest
+#: path's are scanned, and how many of the brackets found there are refined.
+AIM = 1e-12
+SHOTS = 80
+SCAN = 96
+SCAN_WIDTH = math.pi / 4
+REFINED = 12
 
 
 @dataclass
@@ -27,6 +50,11 @@ class Trace:
     triangles: list
     travelled: float
     hit_boundary: bool
+    # per triangle crossed, its corners in the walk's development (the ray runs from `start`
+    # along `heading`), for shooting
+    layouts: list = None
+    start: complex = 0j
+    heading: complex = 1 + 0j
 
 
 class Straightest:
@@ -34,68 +62,43 @@ class Straightest:
         self.mesh = mesh
         self.topo = mesh.topology
 
-    # -- frames -------------------------------------------------------------------------------
-    def _corners(self, triangle):
-        return self.mesh.vertices[self.mesh.triangles[triangle]]
+    # -- layouts ---------------------------------------------------------------------------------
+    def _placed(self, corner, at=0j, turn=1 + 0j):
+        """The corners (complex, mesh corner order) of `corner`'s triangle laid out with that
+        corner at `at` and its first edge (to the next corner) along the unit complex `turn`."""
+        frame = self.mesh.frames
+        length, x, y = frame.item(3 * corner), frame.item(3 * corner + 1), frame.item(3 * corner + 2)
+        k = corner % 3
+        placed = [0j, 0j, 0j]
+        placed[k], placed[(k + 1) % 3], placed[(k + 2) % 3] = at, at + turn * length, at + turn * complex(x, y)
+        return placed
 
-    def _barycentric_velocity(self, triangle, direction):
-        """db with Σ db_i P_i = direction and Σ db_i = 0 (direction projected onto the plane)."""
-        p = self._corners(triangle)
-        e1, e2 = p[1] - p[0], p[2] - p[0]
-        gram = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])
-        rhs = np.array([e1 @ direction, e2 @ direction])
-        det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
-        if det <= 0:
-            return np.zeros(3)
-        b1 = (gram[1, 1] * rhs[0] - gram[0, 1] * rhs[1]) / det
-        b2 = (gram[0, 0] * rhs[1] - gram[0, 1] * rhs[0]) / det
-        return np.array([-b1 - b2, b1, b2])
-
-    def in_plane(self, triangle, vector):
-        """`vector` projected onto the plane of `triangle`."""
-        normal = self.mesh.normal[triangle]
-        return vector - (vector @ normal) * normal
-
-    def _wedge(self, corner):
-        """At a corner: the unit first edge direction, the unit in-plane perpendicular towards the
-        second edge, and the corner angle."""
-        triangle, k = corner // 3, corner % 3
-        p = self._corners(triangle)
-        first = p[(k + 1) % 3] - p[k]
-        second = p[(k + 2) % 3] - p[k]
-        first = first / np.linalg.norm(first)
-        across = second - (second @ first) * first
-        norm = np.linalg.norm(across)
-        across = across / norm if norm > 0 else across
-        return first, across, float(self.mesh.corner_angle[triangle, k])
+    def _axes(self, triangle):
+        """The 3D axes of a triangle's own layout (`_placed` at its corner 0): along its first
+        edge, and the normal's turn of it."""
+        corners = self.mesh.vertices[self.mesh.triangles[triangle]]
+        along = corners[1] - corners[0]
+        along = along / np.linalg.norm(along)
+        return along, np.cross(self.mesh.normal[triangle], along)
 
     def _fan(self, vertex):
-        """(corners counter-clockwise, cumulative angle at each, total angle, closed?)."""
+        """(corners counter-clockwise, the angle each starts at, total angle, closed?)."""
         fan = self.topo.fan(vertex)
-        angles = [float(self.mesh.corner_angle[c // 3, c % 3]) for c in fan]
+        angles = self.mesh.corner_angle.reshape(-1)[fan]
         closed = int(self.topo.rotate(fan[-1])) == fan[0]
         return fan, np.concatenate([[0.0], np.cumsum(angles)]), closed
 
-    def _fan_angle_of(self, corner, direction, cumulative, position):
-        """Angle coordinate around the vertex of a direction lying in `corner`'s wedge."""
-        first, across, angle = self._wedge(corner)
-        psi = math.atan2(float(direction @ across), float(direction @ first))
-        return cumulative[position] + min(max(psi, 0.0), angle)
-
-    def _direction_at(self, fan, cumulative, closed, phi):
-        """The corner whose wedge holds fan angle phi, and the unit direction there, or None
-        where phi runs off an open fan."""
-        total = cumulative[-1]
+    def _corner_at(self, fan, starts, closed, phi):
+        """(corner, angle inside it) of fan angle phi, or None where phi runs off an open fan."""
+        total = starts[-1]
         if closed:
-            phi = phi % total
-        elif phi < 0 or phi > total:
+            phi %= total
+        elif phi < -ON_EDGE or phi > total + ON_EDGE:
             return None
-        j = int(min(np.searchsorted(cumulative, phi, side="right") - 1, len(fan) - 1))
-        first, across, _ = self._wedge(fan[j])
-        psi = phi - cumulative[j]
-        return fan[j], math.cos(psi) * first + math.sin(psi) * across
+        phi = min(max(phi, 0.0), total)
+        j = int(min(np.searchsorted(starts, phi, side="right") - 1, len(fan) - 1))
+        return fan[j], min(phi - starts[j], float(self.mesh.corner_angle.reshape(-1)[fan[j]]))
 
-    # -- tangent vectors at vertices and edges --------------------------------------------------
     def _corner_of(self, point):
         """The corner (3 t + k) if the surface point sits at a vertex, else None."""
         bary = point[1:]
@@ -103,29 +106,56 @@ class Straightest:
             return 3 * int(point[0]) + int(np.argmax(bary))
         return None
 
-    def to_fan(self, point, vector):
-        """A tangent vector at a vertex point, given in the point's triangle plane by the polar
-        map, as (corner, unit direction in that corner's wedge) on the surface."""
+    # -- tangent vectors -------------------------------------------------------------------------
+    def _polar(self, point, vector):
+        """A tangent vector at a vertex point (in its triangle's plane) by the polar map, as
+        (corner, angle inside it), or None where it points off an open fan."""
         corner = self._corner_of(point)
         vertex = int(self.mesh.triangles[corner // 3, corner % 3])
-        fan, cumulative, closed = self._fan(vertex)
-        first, across, _ = self._wedge(corner)
-        polar = math.atan2(float(vector @ across), float(vector @ first)) % (2 * math.pi)
-        scale = cumulative[-1] / (2 * math.pi) if closed else 1.0
-        start = cumulative[fan.index(corner)]
-        return self._direction_at(fan, cumulative, closed, start + polar * scale)
+        fan, starts, closed = self._fan(vertex)
+        along, across = self._edge_axes(corner)
+        psi = math.atan2(float(vector @ across), float(vector @ along))
+        if closed:
+            psi %= 2 * math.pi
+            return self._corner_at(fan, starts, closed, starts[fan.index(corner)] + psi * starts[-1] / (2 * math.pi))
+        return self._corner_at(fan, starts, closed, starts[fan.index(corner)] + psi)
+
+    def _unpolar(self, point, corner, angle):
+        """Inverse of `_polar`: the unit vector, in the plane of the point's own triangle, of the
+        direction at `angle` inside `corner` (at the point's vertex)."""
+        own = self._corner_of(point)
+        vertex = int(self.mesh.triangles[own // 3, own % 3])
+        fan, starts, closed = self._fan(vertex)
+        phi = starts[fan.index(corner)] + angle - starts[fan.index(own)]
+        psi = phi * 2 * math.pi / starts[-1] if closed else phi
+        along, across = self._edge_axes(own)
+        return math.cos(psi) * along + math.sin(psi) * across
+
+    def _edge_axes(self, corner):
+        """Unit 3D axes at a corner: along its first edge, and the in-plane turn towards the
+        second."""
+        triangle, k = corner // 3, corner % 3
+        p = self.mesh.vertices[self.mesh.triangles[triangle]]
+        along = p[(k + 1) % 3] - p[k]
+        along = along / np.linalg.norm(along)
+        return along, np.cross(self.mesh.normal[triangle], along)
+
+    def to_fan(self, point, vector):
+        """A tangent vector at a vertex point as (corner, unit 3D direction in that corner's
+        wedge), or None where it points off an open fan."""
+        found = self._polar(point, vector)
+        if found is None:
+            return None
+        corner, angle = found
+        along, across = self._edge_axes(corner)
+        return corner, math.cos(angle) * along + math.sin(angle) * across
 
     def from_fan(self, point, corner, direction):
         """Inverse of to_fan: a unit direction in `corner`'s wedge at the vertex of `point`, as a
         unit vector in the plane of the point's own triangle."""
-        own = self._corner_of(point)
-        vertex = int(self.mesh.triangles[own // 3, own % 3])
-        fan, cumulative, closed = self._fan(vertex)
-        phi = self._fan_angle_of(corner, direction, cumulative, fan.index(corner))
-        scale = cumulative[-1] / (2 * math.pi) if closed else 1.0
-        polar = (phi - cumulative[fan.index(own)]) / scale
-        first, across, _ = self._wedge(own)
-        return math.cos(polar) * first + math.sin(polar) * across
+        along, across = self._edge_axes(corner)
+        angle = math.atan2(float(direction @ across), float(direction @ along))
+        return self._unpolar(point, corner, min(max(angle, 0.0), float(self.mesh.corner_angle.reshape(-1)[corner])))
 
     def hinge(self, half_edge, direction):
         """A direction in the plane of half_edge's triangle, unfolded across that edge into the
@@ -134,86 +164,313 @@ class Straightest:
         if twin < 0:
             return None
         t, k = half_edge // 3, half_edge % 3
-        p = self._corners(t)
+        p = self.mesh.vertices[self.mesh.triangles[t]]
         edge = p[(k + 1) % 3] - p[k]
         edge = edge / np.linalg.norm(edge)
         out_here = -_perpendicular(p[(k + 2) % 3] - p[k], edge)
-        u, kt = twin // 3, twin % 3
-        q = self._corners(u)
+        q = self.mesh.vertices[self.mesh.triangles[twin // 3]]
+        kt = twin % 3
         into_there = _perpendicular(q[(kt + 2) % 3] - q[kt], edge)
         along, across = float(direction @ edge), float(direction @ out_here)
         return along * edge + across * into_there
 
-    # -- the walk -------------------------------------------------------------------------------
+    # -- the walk --------------------------------------------------------------------------------
+    def _start(self, point, vector):
+        """(triangle, its layout, the start and unit heading (complex), the corner the start
+        stands at or −1) of a walk from `point` along `vector`, or None where it points off the
+        surface at an open fan's vertex."""
+        triangle = int(point[0])
+        corner = self._corner_of(point)
+        if corner is not None:
+            found = self._polar(point, vector)
+            if found is None:
+                return None
+            corner, angle = found
+            return corner // 3, self._placed(corner), 0j, cmath.exp(1j * angle), corner
+        placed = self._placed(3 * triangle)
+        along, across = self._axes(triangle)
+        heading = complex(float(vector @ along), float(vector @ across))
+        a, b, c = point[1:].tolist()
+        return triangle, placed, a * placed[0] + b * placed[1] + c * placed[2], heading / abs(heading), -1
+
     def trace(self, point, vector):
         """Walk |vector| from `point` (4,) in the direction of `vector` (3,) (in the plane of the
         point's triangle; at a vertex by the polar map)."""
         point = np.asarray(point, dtype=np.float64)
         vector = np.asarray(vector, dtype=np.float64)
-        triangle, bary = int(point[0]), point[1:].copy()
-        remaining = float(np.linalg.norm(vector))
-        crossed = [triangle]
-        if remaining == 0.0:
-            return Trace(point.copy(), np.zeros(3), crossed, 0.0, False)
-        corner = self._corner_of(point)
-        if corner is not None:
-            found = self.to_fan(point, self.in_plane(triangle, vector))
-            if found is None:
-                return Trace(point.copy(), np.zeros(3), crossed, 0.0, True)
-            corner, direction = found
-            triangle = corner // 3
-            bary = np.zeros(3)
-            bary[corner % 3] = 1.0
-            crossed = [triangle]
-        else:
-            direction = self.in_plane(triangle, vector)
-            direction = direction / np.linalg.norm(direction)
-        travelled = 0.0
-        for _ in range(100 * len(self.mesh.triangles) + 10):
-            velocity = self._barycentric_velocity(triangle, direction)
-            leaving = velocity < -1e-12 * float(np.abs(velocity).max())
-            exits = np.where(leaving, np.maximum(bary, 0.0) / np.where(leaving, -velocity, 1.0), np.inf)
-            step = float(exits.min())
-            if step >= remaining:
-                bary = np.clip(bary + remaining * velocity, 0.0, None)
-                travelled += remaining
-                end = np.concatenate([[triangle], bary / bary.sum()])
-                return Trace(end, direction, crossed, travelled, False)
-            bary = np.clip(bary + step * velocity, 0.0, None)
-            bary /= bary.sum()
-            remaining -= step
-            travelled += step
-            zero = bary <= ON_EDGE
-            if np.count_nonzero(zero) >= 2:
-                # through a vertex: leave with half the total angle on either side
-                k = int(np.argmax(bary))
-                vertex = int(self.mesh.triangles[triangle, k])
-                fan, cumulative, closed = self._fan(vertex)
-                if not closed:
-                    end = np.concatenate([[triangle], np.eye(3)[k]])
-                    return Trace(end, direction, crossed, travelled, True)
-                here = 3 * triangle + k
-                phi_in = self._fan_angle_of(here, -direction, cumulative, fan.index(here))
-                corner, direction = self._direction_at(fan, cumulative, True, phi_in + cumulative[-1] / 2)
-                triangle = corner // 3
-                bary = np.zeros(3)
-                bary[corner % 3] = 1.0
+        length = float(np.linalg.norm(vector))
+        if length == 0.0 or not np.any(self.mesh.normal[int(point[0])]):
+            return Trace(point.copy(), np.zeros(3), [int(point[0])], 0.0, False, [], 0j, 1 + 0j)
+        started = self._start(point, vector)
+        if started is None:
+            return Trace(point.copy(), np.zeros(3), [int(point[0])], 0.0, True, [], 0j, 1 + 0j)
+        return self._walk(*started, length)
+
+    def _walk(self, triangle, placed, start, heading, at_vertex, length):
+        """The straightest walk from `start` along `heading` (complex, in `triangle` laid out at
+        `placed`) for `length`: the ray stays straight in the development; across an edge the
+        next triangle is laid out beyond it, past an interior vertex the triangle holding the
+        direction Θ/2 round from the one it came from is turned onto the ray. `at_vertex`: the
+        corner the walk stands at (at its start, or after passing a vertex), or −1."""
+        back = heading.conjugate()
+        crossed, layouts = [triangle], [placed]
+        position, travelled = start, 0.0
+        twin_at = self.topo.twin.item
+        for _ in range(8 * len(self.mesh.triangles) + 16):
+            base = 3 * triangle
+            # the ray's side of each corner, and how far along it each lies
+            seen = [back * (p - start) for p in placed]
+            scale = max(abs(p - position) for p in placed)
+            hit = None
+            for k in range(3):
+                if base + k != at_vertex and abs(seen[k].imag) <= ON_RAY * max(abs(seen[k]), scale) and \
+                        seen[k].real >= travelled:
+                    if hit is None or seen[k].real < seen[hit].real:
+                        hit = k
+            exit_k, reach = None, math.inf
+            for k in range(3):
+                a, b = seen[k], seen[(k + 1) % 3]
+                if a.imag < 0 < b.imag:                   # out across corner k → k + 1
+                    exit_k = k
+                    reach = a.real + (b.real - a.real) * (-a.imag) / (b.imag - a.imag)
+            if hit is not None and (exit_k is None or seen[hit].real <= reach):
+                reach = seen[hit].real
+            if hit is None and exit_k is None:
+                raise ManifoldError(f"straightest geodesic: the walk found no way out of triangle {triangle} "
+                                    "(a degenerate face)")
+            if reach >= length:
+                return self._end(triangle, placed, start + heading * length, heading, crossed, length, False,
+                                 layouts, start)
+            travelled = reach
+            if hit is not None and seen[hit].real <= reach:
+                # through a vertex: leave with half its total angle on either side; at a boundary
+                # vertex straight on (π from where it came) where the fan holds that direction
+                corner = base + hit
+                vertex = self.mesh.triangles.item(corner)
+                fan, starts, closed = self._fan(vertex)
+                here = placed[hit]
+                first = placed[(hit + 1) % 3] - here
+                inside = math.atan2((first.conjugate() * -heading).imag, (first.conjugate() * -heading).real)
+                inside = min(max(inside, 0.0), float(self.mesh.corner_angle.reshape(-1)[corner]))
+                arrived = starts[fan.index(corner)] + inside
+                if closed:
+                    out = arrived + starts[-1] / 2
+                else:
+                    out = next((phi for phi in (arrived + math.pi, arrived - math.pi)
+                                if -ON_EDGE <= phi <= starts[-1] + ON_EDGE), None)
+                    if out is None:
+                        return self._end(triangle, placed, here, heading, crossed, travelled, True, layouts, start)
+                leaving, angle = self._corner_at(fan, starts, closed, out)
+                triangle = leaving // 3
+                placed = self._placed(leaving, here, heading * cmath.exp(-1j * angle))
+                position, at_vertex = here, leaving
             else:
-                i = int(np.argmin(bary))             # the edge opposite corner i
-                half_edge = 3 * triangle + (i + 1) % 3
-                turned = self.hinge(half_edge, direction)
-                if turned is None:
-                    end = np.concatenate([[triangle], bary])
-                    return Trace(end, direction, crossed, travelled, True)
-                twin = int(self.topo.twin[half_edge])
-                a, b = (i + 1) % 3, (i + 2) % 3
-                moved = np.zeros(3)
-                moved[twin % 3], moved[(twin % 3 + 1) % 3] = bary[b], bary[a]
-                triangle, bary = twin // 3, moved
-                direction = turned / np.linalg.norm(turned)
-            if crossed[-1] != triangle:
-                crossed.append(triangle)
-        raise RuntimeError("straightest geodesic: walk did not end")
+                half = base + exit_k
+                other = twin_at(half)
+                if other < 0:
+                    point = start + heading * reach
+                    return self._end(triangle, placed, point, heading, crossed, travelled, True, layouts, start)
+                a, b = placed[exit_k], placed[(exit_k + 1) % 3]
+                frame = self.mesh.frames
+                entry = other % 3
+                triangle = other // 3
+                third = b + (a - b) * complex(frame.item(3 * other + 1), frame.item(3 * other + 2)) / \
+                    max(frame.item(3 * other), 1e-300)
+                placed = [0j, 0j, 0j]
+                placed[entry], placed[(entry + 1) % 3], placed[(entry + 2) % 3] = b, a, third
+                position, at_vertex = start + heading * reach, -1
+            crossed.append(triangle)
+            layouts.append(placed)
+        raise ManifoldError("straightest geodesic: the walk did not end (a degenerate mesh)")
+
+    def _end(self, triangle, placed, point, heading, crossed, travelled, hit_boundary, layouts, start):
+        """The Trace of a walk ending at `point` (complex) of `triangle` laid out at `placed`."""
+        bary = _barycentric(point, placed)
+        end = np.concatenate([[float(triangle)], bary])
+        # the arrival direction in 3D: barycentric rates Σ r_k P_k = heading, Σ r_k = 0
+        p0, p1, p2 = placed
+        area = ((p1 - p0).conjugate() * (p2 - p0)).imag
+        rate1 = (heading.conjugate() * (p2 - p0)).imag / area if area else 0.0
+        rate2 = ((p1 - p0).conjugate() * heading).imag / area if area else 0.0
+        corners = self.mesh.vertices[self.mesh.triangles[triangle]]
+        direction = rate1 * (corners[1] - corners[0]) + rate2 * (corners[2] - corners[0])
+        norm = np.linalg.norm(direction)
+        return Trace(end, direction / norm if norm > 0 else direction, crossed, travelled, hit_boundary, layouts,
+                     start, heading)
+
+    # -- log by shooting --------------------------------------------------------------------------
+    def aim(self, point, target, guess):
+        """The tangent vector v at `point` whose straightest walk ends at `target` (both (4,)):
+        the inverse of exp, found by shooting (`_refine`) from the direction and length `guess`
+        (the shortest path's: right at once where that path passes no vertex). Where that ends
+        at a vertex the target hides behind (its shadow, on the rays near the guess), the rays
+        within SCAN_WIDTH of the guess are scanned for the target passing from one side to the
+        other, and the brackets found refined; of the walks that reach the target the shortest
+        is taken. ManifoldError where none does."""
+        point, target = np.asarray(point, dtype=np.float64), np.asarray(target, dtype=np.float64)
+        goal = self.mesh.positions(target)
+        if np.linalg.norm(goal - self.mesh.positions(point)) <= AIM * self.mesh.scale:
+            return np.zeros(3)
+        reach = 3.0 * float(np.linalg.norm(guess)) + 4.0 * self.mesh.typical_edge
+        shot = self._shooter(point, guess)
+        if shot is None:
+            raise ManifoldError("straightest geodesic: the target lies off the surface's side of this boundary vertex")
+        found = self._refine(shot, target, goal, reach, shot.first)
+        if found is not None:
+            return found
+        low, high = max(shot.first - SCAN_WIDTH, shot.low), min(shot.first + SCAN_WIDTH, shot.high)
+        angles = np.linspace(low, high, SCAN + 1)
+        reach = 2.0 * float(np.linalg.norm(guess)) + 4.0 * self.mesh.typical_edge
+        sides = [self._side(shot, angle, target, goal, reach) for angle in angles]
+        brackets = sorted((abs(a) + abs(b), k) for k, (a, b) in enumerate(zip(sides[:-1], sides[1:])) if a > 0 > b)
+        reached = []
+        for _, k in brackets[:REFINED]:
+            vector = self._refine(shot, target, goal, reach, 0.5 * (angles[k] + angles[k + 1]), angles[k], angles[k + 1])
+            if vector is not None:
+                reached.append(vector)
+        if not reached:
+            raise ManifoldError(
+                f"straightest geodesic: no straightest geodesic from the point reaches the target (of {SCAN} "
+                f"directions within {math.degrees(SCAN_WIDTH):.0f}° of the shortest path's, up to twice its "
+                "length): it lies in the shadow of the vertices those rays pass. Use the shortest geodesic, or "
+                "points closer together")
+        return min(reached, key=np.linalg.norm)
+
+    def _side(self, shot, angle, target, goal, reach):
+        """How far (relative to the distance) the target lies to the left of the ray at `angle`
+        (negative: to its right; 0 where it lies behind the start), where the walk passes its
+        triangle or else from the nearest triangle it passes (`_developed`)."""
+        triangle, placed, start, heading, at_vertex = shot(angle)
+        trace = self._walk(triangle, placed, start, heading, at_vertex, reach)
+        offset = heading.conjugate() * (self._developed(trace, target, goal)[0] - start)
+        return offset.imag / abs(offset) if offset.real > 0 else 0.0
+
+    def _refine(self, shot, target, goal, reach, angle, right=-math.inf, left=math.inf):
+        """Shots from `angle` until one reaches the target: its tangent vector, or None where the
+        bracket of angles passing the target on its right and its left shrinks onto a vertex
+        (the target lies in its shadow) or the target lies past the boundary. Each shot lays its
+        triangles out along its ray; the target, where the ray passes its triangle, has a place
+        in that development, and the next shot turns by the angle between the two (in one step
+        where no vertex lies between the two rays), or halves the bracket when that leaves it."""
+        for _ in range(SHOTS):
+            angle = min(max(angle, shot.low), shot.high)
+            triangle, placed, start, heading, at_vertex = shot(angle)
+            trace = self._walk(triangle, placed, start, heading, at_vertex, reach)
+            seen, visit = self._developed(trace, target, goal)
+            offset = heading.conjugate() * (seen - start)
+            if abs(offset.imag) <= AIM * abs(offset) and offset.real > 0 and visit is not None and \
+                    np.all(_weights(start + heading * offset.real, trace.layouts[visit]) >= -1e-9):
+                return shot.vector(angle) * abs(offset)
+            turn = cmath.phase(offset)
+            if (angle <= shot.low and turn < 0) or (angle >= shot.high and turn > 0):
+                return None                          # beyond the boundary beside a boundary vertex
+            if turn > 0:
+                right = max(right, angle)            # the target is to this ray's left
+            else:
+                left = min(left, angle)
+            angle += turn
+            if left - right <= 1e-14:
+                return None
+            if not right < angle < left:             # outside the bracket: halve it
+                angle = 0.5 * (right + left)
+        return None
+
+    def _shooter(self, point, guess):
+        """Shots from `point` aimed by one angle (see `aim`): a callable from the angle to a
+        walk's start (as `_start` gives it), with `first` (the angle of `guess`) and
+        `vector(angle)` (the unit tangent vector at `point` of that direction)."""
+        started = self._start(point, guess)
+        if started is None:
+            return None
+        triangle, placed, start, heading, corner = started
+        if corner < 0:
+            def shoot(angle):
+                return triangle, placed, start, cmath.exp(1j * angle), -1
+
+            def vector(angle):
+                along, across = self._axes(triangle)
+                return math.cos(angle) * along + math.sin(angle) * across
+
+            shoot.first = cmath.phase(heading)
+            shoot.low, shoot.high = -math.inf, math.inf
+        else:
+            vertex = self.mesh.triangles.item(corner)
+            fan, starts, closed = self._fan(vertex)
+
+            def shoot(angle):
+                leaving, inside = self._corner_at(fan, starts, closed, angle)
+                return leaving // 3, self._placed(leaving), 0j, cmath.exp(1j * inside), leaving
+
+            def vector(angle):
+                leaving, inside = self._corner_at(fan, starts, closed, angle)
+                return self._unpolar(point, leaving, inside)
+
+            shoot.first = starts[fan.index(corner)] + cmath.phase(heading)
+            # an open fan's directions run from one boundary edge to the other
+            shoot.low, shoot.high = (-math.inf, math.inf) if closed else (0.0, float(starts[-1]))
+        shoot.vector = vector
+        return shoot
+
+    def _developed(self, trace, target, goal):
+        """(The target's position in a walk's development, the visit it was taken from or None):
+        from its barycentrics in the triangle crossed that holds it (of several visits, the one
+        whose ray passes it closest), else from its 3D offset to the nearest triangle crossed,
+        laid into that triangle's plane (a guess)."""
+        holders = {int(target[0])}
+        if np.count_nonzero(target[1:] > 0) < 3:
+            holders |= {t for t, _ in _holding(self.mesh, target)}
+        best = None
+        for visit, (triangle, placed) in enumerate(zip(trace.triangles, trace.layouts)):
+            if triangle in holders:
+                weights = _express(self.mesh, target, triangle)
+                seen = weights[0] * placed[0] + weights[1] * placed[1] + weights[2] * placed[2]
+                offset = trace.heading.conjugate() * (seen - trace.start)
+                miss = abs(offset.imag) if offset.real > 0 else math.inf
+                if best is None or miss < best[0]:
+                    best = (miss, seen, visit)
+        if best is not None:
+            return best[1], best[2]
+        centres = self.mesh.vertices[self.mesh.triangles[np.array(trace.triangles)]].mean(axis=1)
+        j = int(np.argmin(np.linalg.norm(centres - goal, axis=1)))
+        triangle, placed = trace.triangles[j], trace.layouts[j]
+        corners = self.mesh.vertices[self.mesh.triangles[triangle]]
+        along, across = corners[1] - corners[0], corners[2] - corners[0]
+        offset = goal - corners[0]
+        gram = np.array([[along @ along, along @ across], [along @ across, across @ across]])
+        b1, b2 = np.linalg.solve(gram, [along @ offset, across @ offset])
+        return placed[0] + b1 * (placed[1] - placed[0]) + b2 * (placed[2] - placed[0]), None
+
+
+def _weights(point, placed):
+    """Barycentric coordinates (3,) of a complex point of the plane of a triangle laid out at
+    `placed` (negative outside it)."""
+    p0, p1, p2 = placed
+    area = ((p1 - p0).conjugate() * (p2 - p0)).imag
+    if area == 0.0:
+        return np.array([1.0, 0.0, 0.0])
+    return np.array([((p1 - point).conjugate() * (p2 - point)).imag,
+                     ((p2 - point).conjugate() * (p0 - point)).imag,
+                     ((p0 - point).conjugate() * (p1 - point)).imag]) / area
+
+
+def _barycentric(point, placed):
+    """Barycentric coordinates (3,) of a complex point in a triangle laid out at `placed`,
+    clipped to the triangle."""
+    weights = np.maximum(_weights(point, placed), 0.0)
+    weights[weights <= ON_EDGE * weights.sum()] = 0.0
+    return weights / weights.sum()
+
+
+def _holding(mesh, point):
+    from .exact import _containing
+    return _containing(mesh.exact_geodesics, point)
+
+
+def _express(mesh, point, triangle):
+    for other, bary in _holding(mesh, point):
+        if other == triangle:
+            return bary
+    return point[1:]
 
 
 def _perpendicular(vector, unit):

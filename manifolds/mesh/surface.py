@@ -184,6 +184,21 @@ class MeshSurface(Space):
         return self.surface_points(corner // 3, bary)
 
     @cached_property
+    def frames(self):
+        """Per half-edge (3T, 3): its length, and its triangle's third corner (x, y) in its frame
+        (origin at its start, x along it, the triangle at y > 0). From the 3D positions, not the
+        edge lengths, so that a sliver's height keeps its digits (the law of cosines cancels
+        them)."""
+        corners = self.vertices[self.triangles]                             # (T, 3, 3)
+        edge = np.roll(corners, -1, axis=1) - corners                        # corner k → k + 1
+        third = np.roll(corners, -2, axis=1) - corners                       # corner k → k + 2
+        length = np.sqrt(np.einsum("tkj,tkj->tk", edge, edge))
+        inverse = 1.0 / np.maximum(length, 1e-300)
+        along = np.einsum("tkj,tkj->tk", third, edge) * inverse
+        across = np.linalg.norm(np.cross(edge, third), axis=2) * inverse
+        return np.stack([length.ravel(), along.ravel(), across.ravel()], axis=1)
+
+    @cached_property
     def vertex_normals(self):
         """Unit normals (V, 3) at the (welded) vertices: sums of the area-weighted face normals
         around each vertex, as Blender's smooth shading does."""
@@ -352,9 +367,10 @@ class MeshSurface(Space):
         return self._pairs(lambda a, b: self.straightest.trace(a, b).point, x, v, (4,))
 
     def geodesic_segment(self, x, y, t):
-        """Φ_t(x, y): the point at arc-length fraction t of the exact shortest geodesic (Fig. 5).
-        Every pair of the batch not remembered and not on a path found before is found in one
-        exact search (`_exact_paths`)."""
+        """Φ_t(x, y): the point at arc-length fraction t of the exact shortest geodesic (Fig. 5),
+        and beyond its ends for t outside [0, 1] (`_beyond`). Every pair of the batch not
+        remembered and not on a path found before is found in one exact search
+        (`_exact_paths`)."""
         return self._segment(x, y, t, exact=True)
 
     def locally_shortest_segment(self, x, y, t):
@@ -371,9 +387,7 @@ class MeshSurface(Space):
         that path's part between them (a part of a shortest path, or of a locally shortest one,
         is one of the same kind)."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        t = np.asarray(t, dtype=np.float64)
-        fail_where((t < 0) | (t > 1), "t", "a shortest geodesic has no points beyond its ends "
-                   "(t outside [0, 1], as Aitken's algorithm needs): use the straightest geodesic", t)
+        t = as_float_array(t, "t")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
         columns = batch[-1] if batch else 1
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, columns, 4) for a in (x, y))
@@ -419,10 +433,26 @@ class MeshSurface(Space):
                 fraction = float(ts[row, column])
                 if fraction in (0.0, 1.0):
                     out[row, column] = a if fraction == 0.0 else b
+                elif not 0.0 < fraction < 1.0:
+                    out[row, column] = self._beyond(path, a, b, fraction)
                 else:
                     out[row, column] = path.point_at(fraction)
                     _keep(taken, out[row, column].tobytes(), (path, fraction, key), self.RECENT_POINTS)
         return out.reshape(batch + (4,))
+
+    def _beyond(self, path, a, b, fraction):
+        """The point at arc-length fraction t < 0 or t > 1 of the geodesic from a to b: the path
+        goes on straightest past its end (or back past its start) for (t − 1) or −t times its
+        length, as Aitken's algorithm asks of Φ."""
+        if fraction > 1.0:
+            start, triangle, direction = b, int(path.triangles[-1]), self.shortest_paths.reversed(path).first_direction
+            direction, extra = -direction, fraction - 1.0
+        else:
+            start, triangle, direction, extra = a, int(path.triangles[0]), -path.first_direction, -fraction
+        if path.length == 0.0:
+            return start
+        vector = self._into_frame(start, triangle, direction) * (extra * path.length)
+        return self.straightest.trace(start, vector).point
 
     #: How many recent shortest paths a mesh keeps of each kind, by their exact end points (at
     #: t = 0 every level of the de Casteljau triangle asks again for the paths between the control
@@ -527,10 +557,44 @@ class MeshSurface(Space):
         """Locally shortest geodesics: the shortest path's route without its certificate."""
         return BasicFunction(self.locally_shortest_segment, self, "locally shortest", symmetric=True)
 
+    def straightest_log(self, x, y):
+        """The inverse of the straightest exp: the tangent vector at x (in the convention of
+        `log`) whose straightest walk ends at y, found by shooting from the shortest path's
+        (`Straightest.aim`). Raises ManifoldError where y lies in the shadow of a vertex that
+        every straightest geodesic from x passes on one side or the other."""
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
+        guesses = self.log(xs, ys)
+        out = np.array([self.straightest.aim(a, b, guess) for a, b, guess in zip(xs, ys, guesses)]).reshape(-1, 3)
+        return out.reshape(batch + (3,))
+
+    def straightest_segment(self, x, y, t):
+        """Φ_t(x, y) = exp(x, t · log(x, y)) with the straightest exp and its inverse (Section 3):
+        Φ_0 = x and Φ_1 = y as given (Definition 1), the walk between."""
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        t = np.asarray(t, dtype=np.float64)
+        batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
+        xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
+        ts = np.broadcast_to(t, batch).reshape(-1)
+        aims = {}
+        out = np.empty(xs.shape)
+        for i, (a, b, fraction) in enumerate(zip(xs, ys, ts.tolist())):
+            if fraction == 0.0 or fraction == 1.0:
+                out[i] = a if fraction == 0.0 else b
+                continue
+            key = (a.tobytes(), b.tobytes())
+            if key not in aims:
+                self._checkpoint()
+                aims[key] = self.straightest_log(a, b)
+            out[i] = self.straightest.trace(a, fraction * aims[key]).point
+        return out.reshape(batch + (4,))
+
     @cached_property
     def straightest_geodesic(self):
-        """Φ_t(x, y) = exp(x, t log(x, y)) with exp the straightest geodesic (Section 3)."""
-        return dynamical(self.exp, self.log, self, "straightest", symmetric=False)
+        """Straightest geodesics through the pair's end points (Fig. 4; Section 3)."""
+        return BasicFunction(self.straightest_segment, self, "straightest", symmetric=False, f=self.exp,
+                             g=self.straightest_log)
 
     def tangent_projection_log(self, x, y):
         """g(x, y) = y − x − ⟨y − x, n⟩ n with n the normal of x's triangle (Example 15)."""

@@ -208,9 +208,8 @@ def test_offset_and_evaluations(torus):
     activate(torus)
     for name in ("Empty.000", "Empty.001", "Empty.002", "Empty.003"):
         bpy.data.objects[name].select_set(True)
-    # Aitken evaluates Φ beyond its segment: the straightest geodesic extends, the shortest does not
-    fails("straightest geodesic", evaluation='INTERPOLATE', samples=13)
-    through = add_curve(evaluation='INTERPOLATE', geodesic='STRAIGHTEST', samples=13)
+    # Aitken evaluates Φ beyond its segment: the shortest geodesic goes on straightest past its ends
+    through = add_curve(evaluation='INTERPOLATE', samples=13)
     points = curve_points(through)
     assert np.abs(points[::4] - stored_positions(through)).max() < 1e-5      # Aitken: through every point
 
@@ -293,14 +292,14 @@ def test_undo_and_redo(torus, undo):
 
 def test_save_and_reload_keep_the_curve_editable(torus, tmp_path):
     ring_empties(torus, 4)
-    obj = add_curve(samples=9, geodesic='STRAIGHTEST', offset=0.05)
+    obj = add_curve(samples=9, offset=0.05)
     name, saved = obj.name, stored_positions(obj)
     path = os.path.join(tmp_path, "curve.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
     obj = bpy.data.objects[name]
     settings = obj.manifold_bezier
-    assert settings.kind == 'MESH' and settings.geodesic == 'STRAIGHTEST' and settings.offset == pytest.approx(0.05)
+    assert settings.kind == 'MESH' and settings.geodesic == 'SHORTEST' and settings.offset == pytest.approx(0.05)
     assert np.abs(stored_positions(obj) - saved).max() < 1e-6
     assert all(c.triangle >= 0 for c in settings.controls)
     before = curve_points(obj).copy()

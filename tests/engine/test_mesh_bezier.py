@@ -211,11 +211,22 @@ def test_mesh_curves_follow_the_smooth_sphere(sphere, controls):
     assert np.abs(on_mesh - smooth).max() < 0.02
 
 
-def test_aitken_needs_a_segment_that_extends(sphere, controls):
-    with pytest.raises(mf.ManifoldError, match="use the straightest geodesic"):
-        mf.aitken(sphere.geodesic, controls, T)
-    through = mf.aitken(sphere.straightest_geodesic, controls, np.linspace(0, 1, 4))
+@pytest.mark.parametrize("kind", ["geodesic", "locally_shortest_geodesic", "straightest_geodesic"])
+def test_aitken_runs_every_geodesic_past_its_ends(sphere, controls, kind):
+    """Aitken's algorithm asks Φ_t for t outside [0, 1]: a shortest path goes on straightest past
+    its ends, at its own speed; the interpolating curve passes through every control point."""
+    phi = getattr(sphere, kind)
+    through = mf.aitken(phi, controls, np.linspace(0, 1, 4))
     assert np.abs(positions(sphere, through) - positions(sphere, controls)).max() < 1e-9
+    if kind != "straightest_geodesic":
+        x, y = controls[0], controls[1]
+        path = sphere.path(x, y, exact=kind == "geodesic")
+        # through each end the geodesic goes on straight at the same speed: Φ_{1±ε} lie ε·L from y
+        # on either side of it, and Φ_{±ε} from x
+        for end, at in ((y, 1.0), (x, 0.0)):
+            after, before = (positions(sphere, phi(x, y, at + step)) - positions(sphere, end) for step in (1e-6, -1e-6))
+            assert np.linalg.norm(after) == pytest.approx(1e-6 * path.length, rel=1e-6)
+            assert np.linalg.norm(after + before) < 1e-9 * path.length
 
 
 def test_control_points_on_different_components_are_an_error():

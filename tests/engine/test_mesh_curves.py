@@ -56,10 +56,7 @@ def test_curves_of_every_kind_lie_on_the_surface_and_start_at_the_first_control(
     assert np.all(sphere.contains(points, 1e-12))
     assert np.abs(out - sphere.positions(points)).max() == 0.0
     assert np.abs(out[0] - sphere.positions(controls[0])).max() < 1e-9
-    # a straightest geodesic aimed along log(x, y) misses y where the shortest path passes a vertex
-    # off its angle bisector, so the straightest curve's end is only near the last control
-    reach = 1e-3 if geodesic == "STRAIGHTEST" else 1e-9
-    assert np.abs(out[-1] - sphere.positions(controls[-1])).max() < reach
+    assert np.abs(out[-1] - sphere.positions(controls[-1])).max() < 1e-9
     assert len(out) == (17 if layout == "SINGLE" else 33)
     assert polygon.shape == ((1, 4, 3) if layout == "SINGLE" else (2, 4, 3))
 

@@ -255,7 +255,10 @@ def test_shooting_on_a_sphere_aims_again_and_leaves_what_is_not_straight():
     assert same >= 0.9 * len(hits)
     plate = MeshSurface(*grid(8, 1.0, keep=lambda i, j: i < 4 or j < 4))
     (a, b), _ = plate.closest_points([[0.9, 0.1, 0], [0.1, 0.9, 0]])
-    assert plate.shortest_paths.shoot(a[None], b[None]) == [None] and plate.path(a, b).bends == 1
+    # the shortest path runs along the line x + y = 1 through the corner (and through the grid's
+    # vertices on that line): no straight path inside triangles
+    assert plate.shortest_paths.shoot(a[None], b[None]) == [None]
+    assert plate.path(a, b).length == pytest.approx(2 * math.hypot(0.4, 0.4), rel=1e-12) and plate.path(a, b).bends >= 1
     vertices, triangles = grid(n=2)
     apart = MeshSurface(np.concatenate([vertices, vertices + [3.0, 0, 0]]), np.concatenate([triangles, triangles + 9]))
     (a, b), _ = apart.closest_points([[0.3, 0.6, 0], [3.4, 0.2, 0]])

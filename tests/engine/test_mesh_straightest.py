@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pytest
 
+import manifolds as mf
 from manifolds.mesh import MeshSurface
-from meshes import bumpy_patch, icosphere, noisy
+from meshes import bumpy_patch, icosphere, noisy, torus
+from real_data import load
 from test_mesh_geodesics import grid
 from test_mesh_surface import cube
 
@@ -75,7 +77,7 @@ def test_exp_after_log_returns_to_the_end_point():
 
 def test_log_at_a_vertex_uses_the_polar_map():
     """At a vertex the tangent vector of the shortest path, read back through the polar map,
-    walks along that path."""
+    walks along that path (here it passes no other vertex)."""
     mesh = MeshSurface(*bumpy_patch())
     a, b = mesh.at_vertices(np.array([150, 160]))
     v = mesh.log(a, b)
@@ -96,3 +98,110 @@ def test_tangent_projection_pair_inverts_itself():
     assert np.abs(np.sum(g * normals, axis=1)).max() < 1e-12
     assert np.abs(mesh.positions(mesh.tangent_projection_exp(x, g)) - mesh.positions(y)).max() < 1e-12
     assert np.abs(mesh.positions(mesh.tangent_projection_exp(x, 0 * g)) - mesh.positions(x)).max() < 1e-12
+
+
+def NOISY():
+    return noisy(icosphere(3)[0], 0.02), icosphere(3)[1]
+
+
+def SCAN():
+    return load("bunny10k_textured.obj")
+
+
+@pytest.mark.parametrize("build", [NOISY, torus, bumpy_patch, SCAN], ids=["noisy icosphere", "torus", "bumpy patch",
+                                                                        "bunny scan"])
+def test_straightest_log_is_the_inverse_of_exp(build):
+    """exp(x, log(x, y)) = y to 1e-9 of the distance, with log the straightest one (shooting),
+    wherever a straightest geodesic from x reaches y: from inside triangles, from vertices and
+    from edges; where none does, log says that y lies in a vertex's shadow. On these meshes most
+    pairs are reached, on the scan some by a direction other than the shortest path's (which
+    misses where that path bends at a vertex)."""
+    mesh = MeshSurface(*build())
+    rng = np.random.default_rng(31)
+    sources = mesh.random(rng, 30)
+    sources[::3, 1:] = [1.0, 0.0, 0.0]                  # at a vertex
+    sources[1::3, 1:] = [0.5, 0.0, 0.5]                 # on an edge
+    offsets = rng.normal(size=(30, 3))
+    offsets *= mesh.scale * rng.uniform(0.02, 0.12, size=(30, 1)) / np.linalg.norm(offsets, axis=1, keepdims=True)
+    targets, _ = mesh.closest_points(mesh.positions(sources) + offsets)
+    reached = aimed_elsewhere = 0
+    for a, b in zip(sources, targets):
+        if mesh.component[int(a[0])] != mesh.component[int(b[0])]:
+            continue
+        try:
+            v = mesh.straightest_log(a, b)
+        except mf.ManifoldError as error:
+            assert "shadow" in str(error) or "beyond the boundary" in str(error)
+            continue
+        distance = float(np.linalg.norm(mesh.positions(a) - mesh.positions(b)))
+        assert np.abs(mesh.positions(mesh.exp(a, v)) - mesh.positions(b)).max() <= 1e-9 * max(distance, 1e-3)
+        reached += 1
+        shortest = mesh.log(a, b)
+        aimed_elsewhere += np.linalg.norm(v - shortest) > 1e-6 * np.linalg.norm(shortest)
+    assert reached >= 20 and (aimed_elsewhere >= 1 or build is not SCAN), (reached, aimed_elsewhere)
+
+
+def test_the_straightest_segment_gives_its_end_points_as_given():
+    """Φ_0(x, y) = x and Φ_1(x, y) = y bit for bit (Definition 1), and the points between lie on
+    the walk from x towards y."""
+    mesh = MeshSurface(noisy(icosphere(3)[0], 0.02), icosphere(3)[1])
+    rng = np.random.default_rng(2)
+    x = mesh.random(rng, 6)
+    y, _ = mesh.closest_points(mesh.positions(x) + 0.1 * rng.normal(size=(6, 3)))
+    t = np.array([0.0, 0.25, 1.0])
+    points = mesh.straightest_geodesic(x[:, None], y[:, None], t)
+    assert points[:, 0].tobytes() == x.tobytes() and points[:, 2].tobytes() == y.tobytes()
+    for a, b, middle in zip(x, y, points[:, 1]):
+        walked = mesh.exp(a, 0.25 * mesh.straightest_log(a, b))
+        assert np.abs(mesh.positions(walked) - mesh.positions(middle)).max() < 1e-12
+
+
+def test_a_walk_from_a_boundary_corner_runs_along_the_boundary_edge():
+    """From the corner (0, 0) of a flat grid along the boundary edge towards (1, 0): the walk runs
+    along it (it used to stop at once, reporting the boundary at distance 0) and stops at the far
+    corner, a boundary vertex; half as far, it ends on the edge."""
+    mesh = MeshSurface(*grid(4))
+    (corner,), _ = mesh.closest_points([[0.0, 0.0, 0.0]])
+    along = mesh.straightest.trace(corner, mesh._into_frame(corner, int(corner[0]), np.array([1.0, 0, 0])) * 0.6)
+    assert not along.hit_boundary and along.travelled == pytest.approx(0.6, rel=1e-12)
+    assert np.abs(mesh.positions(along.point) - [0.6, 0.0, 0.0]).max() < 1e-12
+    beyond = mesh.straightest.trace(corner, mesh._into_frame(corner, int(corner[0]), np.array([1.0, 0, 0])) * 1.5)
+    assert beyond.hit_boundary and beyond.travelled == pytest.approx(1.0, rel=1e-12)
+
+
+def test_a_walk_across_a_sliver_does_not_stall():
+    """A flat grid with one vertex moved to within 1e-9 of an edge of its star: a walk across the
+    thin triangle beside that edge goes on straight to its full length."""
+    n = 8
+    vertices, triangles = grid(n)
+    moved = 4 * (n + 1) + 4
+    vertices[moved, :2] = np.array([4.5, 3.5]) / n + 1e-9 * np.array([-1.0, 1.0]) / math.sqrt(2)
+    mesh = MeshSurface(vertices, triangles)
+    (start,), _ = mesh.closest_points([[0.40, 0.55, 0.0]])
+    heading = np.array([0.35, -0.10, 0.0])
+    trace = mesh.straightest.trace(start, heading)
+    assert not trace.hit_boundary and trace.travelled == pytest.approx(np.linalg.norm(heading), rel=1e-12)
+    assert np.abs(mesh.positions(trace.point) - [0.75, 0.45, 0.0]).max() < 1e-12
+
+
+def test_a_target_in_a_saddles_shadow_is_said_to_be_unreachable():
+    """On a saddle z = x² − y² (its centre vertex's angle sum above 2π), rays from a point that
+    pass the centre just on one side or the other leave it apart by Θ − 2π: a target straight
+    behind the centre, off the one ray through it (Θ/2 round), is reached by no straightest
+    geodesic, and log says so; a target beside the shadow is reached."""
+    n = 10
+    x, y = np.meshgrid(np.linspace(-1, 1, n + 1), np.linspace(-1, 1, n + 1), indexing="ij")
+    vertices = np.stack([x.ravel(), y.ravel(), 1.5 * (x.ravel() ** 2 - y.ravel() ** 2)], axis=1)
+    index = lambda i, j: i * (n + 1) + j
+    triangles = [(index(i, j), index(i + 1, j), index(i + 1, j + 1)) for i in range(n) for j in range(n)]
+    triangles += [(index(i, j), index(i + 1, j + 1), index(i, j + 1)) for i in range(n) for j in range(n)]
+    mesh = MeshSurface(vertices, np.array(triangles))
+    centre = mesh.input_vertex[index(5, 5)]
+    assert mesh.angle_sum[centre] > 2 * np.pi + 0.2
+    (a,), _ = mesh.closest_points([[-0.55, 0.05, 1.5 * (0.55 ** 2 - 0.05 ** 2)]])
+    (behind,), _ = mesh.closest_points([[0.55, -0.02, 1.5 * (0.55 ** 2 - 0.02 ** 2)]])
+    with pytest.raises(mf.ManifoldError, match="shadow"):
+        mesh.straightest_log(a, behind)
+    (beside,), _ = mesh.closest_points([[0.5, 0.6, 1.5 * (0.5 ** 2 - 0.6 ** 2)]])
+    v = mesh.straightest_log(a, beside)
+    assert np.abs(mesh.positions(mesh.exp(a, v)) - mesh.positions(beside)).max() < 1e-9
