@@ -92,7 +92,7 @@ def child(name, which):
     start = time.process_time()
     if which == "ours":
         mesh = MeshSurface(vertices, triangles=faces)
-        mesh.shortest_paths.diagonal_length   # the search graph, measured
+        mesh.shortest_paths.graph.diagonal_length   # the search graph, measured
         mesh.exact_geodesics.tables()
     elif which == "potpourri3d":
         import potpourri3d
@@ -224,7 +224,7 @@ def main(argv=None):
         row(label, count, "set-up (s; peak MiB)", f"{ours_setup:.3g}; {ours_mib:.0f}", f"{theirs_setup:.3g}; "
             f"{theirs_mib:.0f}", f"{ours_setup / theirs_setup:.2f}; {ours_mib / theirs_mib:.2f}", "", "", "", "")
         mesh = MeshSurface(vertices, triangles=faces)
-        mesh.shortest_paths.diagonal_length, mesh.exact_geodesics.tables()
+        mesh.shortest_paths.graph.diagonal_length, mesh.exact_geodesics.tables()
         solver = potpourri3d.EdgeFlipGeodesicSolver(mesh.vertices, mesh.triangles)
         rng = np.random.default_rng(2026)
         for near, count_pairs in ((True, args.near), (False, args.far)):

@@ -611,7 +611,7 @@ class _Search:
                 continue
             if not _adjacent(solver, sleeve[-1], triangle):
                 shared = set(solver.triangles[sleeve[-1]].tolist()) & set(solver.triangles[triangle].tolist())
-                sleeve.extend(solver.mesh.shortest_paths._fan(shared.pop(), sleeve[-1], triangle)[1:-1])
+                sleeve.extend(solver.mesh.shortest_paths.graph.fan(shared.pop(), sleeve[-1], triangle)[1:-1])
             sleeve.append(triangle)
         return sleeve, _express(solver, self.sources[q], sleeve[0]), _express(solver, self.targets[q], sleeve[-1])
 

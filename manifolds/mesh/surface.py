@@ -17,7 +17,8 @@ from ..basic import BasicFunction, dynamical
 from ..space import Space
 from .locate import TriangleGrid, closest_near_vertices, nearest_hit_on_line
 from .exact import ExactGeodesics
-from .shortest import ShortestPaths, unreached
+from .paths import unreached
+from .shortest import ShortestPaths
 from .straightest import Straightest
 from .topology import Topology, polygons_to_triangles, weld_vertices
 

@@ -165,7 +165,8 @@ def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
     points = centre / np.linalg.norm(centre) + 0.25 * np.random.default_rng(5).normal(size=(4, 3))
     controls, _ = sphere.closest_points(points)
     shortest = sphere.shortest_paths
-    search, walk, shoot, part = type(shortest).path, type(shortest)._straight_sleeve, type(shortest).shoot, type(shortest).part
+    locally = shortest.locally
+    search, walk, shoot, part = type(shortest).path, type(locally).straight_sleeve, type(shortest).shoot, type(shortest).part
     ratios = {"warm": [], "shot": [], "part": []}
     walked = []
 
@@ -186,18 +187,18 @@ def test_paths_found_without_a_search_are_as_short_as_one_on_a_smooth_sphere():
         ratios["part"].append(found.length / search(shortest, path.point_at(low), path.point_at(high)).length)
         return found
 
-    def straight_sleeve(*args):
-        sleeve = walk(shortest, *args)
+    def straight_sleeve(*args, **options):
+        sleeve = walk(locally, *args, **options)
         walked.append(sleeve is not None)
         return sleeve
 
-    shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part = path, straight_sleeve, shot, part_of
+    shortest.path, locally.straight_sleeve, shortest.shoot, shortest.part = path, straight_sleeve, shot, part_of
     try:
         mf.trace_by_subdivision(sphere.locally_shortest_geodesic, controls, 5)
         sphere.forget_paths()
         mf.bezier(sphere.locally_shortest_geodesic, controls, np.linspace(0, 1, 33))
     finally:
-        del shortest.path, shortest._straight_sleeve, shortest.shoot, shortest.part
+        del shortest.path, locally.straight_sleeve, shortest.shoot, shortest.part
     counts = {kind: len(found) for kind, found in ratios.items()}
     assert counts["warm"] >= 3 and counts["shot"] > 100 and counts["part"] > 50 and sum(walked) >= 5, (counts, sum(walked))
     assert max(ratios["warm"] + ratios["shot"] + ratios["part"]) < 1 + 1e-4

@@ -132,15 +132,15 @@ def test_a_stroke_away_from_a_curve_keeps_its_paths_and_its_shape(sculpted):
     assert 10 < np.count_nonzero(np.any(moved != vertices, axis=1)) < len(vertices) // 2
     after = MeshSurface(moved, triangles, like=surface)
     assert after.topology is surface.topology
-    assert after.shortest_paths.diagonal_end is surface.shortest_paths.diagonal_end
+    assert after.shortest_paths.graph.diagonal_end is surface.shortest_paths.graph.diagonal_end
     assert after.shortest_paths.mesh is after and surface.shortest_paths.mesh is surface
     assert len(after._recent[True]) == len(surface._recent[True]) > 50
     fresh = MeshSurface(moved, triangles)
     # the shared search graph is measured on the moved surface, when a search first needs it
-    assert after.shortest_paths.diagonal_length is None
+    assert after.shortest_paths.graph.diagonal_length is None
     after.shortest_paths.path(*after.at_vertices([0, 1]), exact=False)
-    assert np.array_equal(after.shortest_paths.diagonal_length, fresh.shortest_paths.diagonal_length)
-    assert not np.array_equal(after.shortest_paths.diagonal_length, surface.shortest_paths.diagonal_length)
+    assert np.array_equal(after.shortest_paths.graph.diagonal_length, fresh.shortest_paths.graph.diagonal_length)
+    assert not np.array_equal(after.shortest_paths.graph.diagonal_length, surface.shortest_paths.graph.diagonal_length)
     kept = curves.evaluate_curve(after, curves.bind(after, surface.positions(controls), controls), samples=24)[0]
     assert np.abs(kept - curve).max() == 0.0
     assert np.abs(curves.evaluate_curve(fresh, controls, samples=24)[0] - kept).max() < 1e-9
@@ -172,7 +172,7 @@ def test_a_new_connectivity_starts_afresh(sculpted):
 def test_unreached_paths_are_those_whose_ellipse_misses_the_change():
     """A straight path of length 2 from (−1, 0, 0) to (1, 0, 0): a change at its middle or just
     off it reaches it, one farther out than the ellipse |a − x| + |x − b| ≤ 2 + 2·reach does not."""
-    from manifolds.mesh.shortest import unreached
+    from manifolds.mesh.paths import unreached
     ends = np.array([[[-1.0, 0, 0], [1.0, 0, 0]]])
     lengths = np.array([2.0])
     for point, reach, kept in (((0, 0, 0), 0.01, False), ((0, 0.1, 0), 0.01, False), ((0, 0.5, 0), 0.1, True),

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from manifolds.mesh import MeshSurface
-from manifolds.mesh.shortest import _in_plane
+from manifolds.mesh.sleeve import _in_plane
 from meshes import bumpy_patch, icosphere, noisy, torus
 from real_data import load, oracle, points_as_vertices
 
@@ -133,8 +133,8 @@ def test_the_funnel_in_the_certificate_sleeve_gives_its_length():
     paths = mesh.shortest_paths
     for a, b in surface_point_pairs(mesh, np.random.default_rng(8), 12):
         certificate = mesh.exact_geodesics.solve(a, b)
-        corners, portals = paths.unfold(certificate.sleeve)
-        funnel = paths.funnel(_in_plane(certificate.source, corners[0]), _in_plane(certificate.target, corners[-1]),
+        corners, portals = paths.layout.unfold(certificate.sleeve)
+        funnel = paths.layout.funnel(_in_plane(certificate.source, corners[0]), _in_plane(certificate.target, corners[-1]),
                               portals)
         length = sum(math.dist(p[0], q[0]) for p, q in zip(funnel[:-1], funnel[1:]))
         assert abs(length - certificate.length) <= 1e-12 * certificate.length

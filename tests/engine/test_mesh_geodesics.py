@@ -9,7 +9,7 @@ import pytest
 
 import manifolds as mf
 from manifolds.mesh import MeshSurface, ShortestPaths
-from manifolds.mesh.shortest import _run_at
+from manifolds.mesh.locally import _run_at
 from meshes import bumpy_patch, icosphere, noisy, torus
 
 DATA = os.path.join(os.path.dirname(__file__), "..", "data")
@@ -120,12 +120,12 @@ def test_point_at_walks_the_path_at_constant_speed():
 
 def _bend_angles(paths, source, target):
     """The far-side angle at every vertex the locally shortest path bends around."""
-    best = paths._locally_shortest(paths.initial_sleeve(source, target), source, target)
+    best = paths.locally.tighten(paths.graph.initial_sleeve(source, target), source, target)
     _, sleeve, corners, _, path, _, _ = best
     out = []
     for k in range(1, len(path) - 1):
         if not paths.mesh.topology.is_boundary_vertex[path[k][1]]:
-            out.append(paths._far_side_angle(paths._view(sleeve, corners), path, k)[0])
+            out.append(paths.locally.far_side_angle(paths.locally.view(sleeve, corners), path, k)[0])
     return out
 
 
@@ -159,9 +159,9 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
     det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     for _ in range(20):
         ends, _ = mesh.closest_points(np.concatenate([rng.uniform(0.05, 0.95, size=(2, 2)), np.zeros((2, 1))], axis=1))
-        sleeve = shortest.initial_sleeve(ends[0], ends[1])
-        corners, _ = shortest.unfold(sleeve)
-        walked, line = shortest._straight_sleeve(sleeve, corners, ends[0], ends[1])
+        sleeve = shortest.graph.initial_sleeve(ends[0], ends[1])
+        corners, _ = shortest.layout.unfold(sleeve)
+        walked, line = shortest.locally.straight_sleeve(sleeve, corners, ends[0], ends[1])
         a, b = mesh.positions(ends)[:, :2]
         assert line is not None and line[1] == walked and line[0] == pytest.approx(math.dist(a, b), rel=1e-12)
         assert len(line[4]) == 2 and len(line[3]) == len(walked) - 1
@@ -173,7 +173,7 @@ def test_the_straight_walk_crosses_the_triangles_the_segment_crosses():
         crossed = located[np.concatenate([[True], located[1:] != located[:-1]])].tolist()
         assert walked == crossed
     edge_point = np.array([0.0, 0.5, 0.5, 0.0])          # on the edge opposite corner 0 of triangle 0
-    assert shortest._straight_sleeve([0], shortest.unfold([0])[0], edge_point, ends[1]) is None
+    assert shortest.locally.straight_sleeve([0], shortest.layout.unfold([0])[0], edge_point, ends[1]) is None
 
 
 def test_a_walk_aimed_off_walks_again_along_its_own_unfolding():
@@ -187,15 +187,15 @@ def test_a_walk_aimed_off_walks_again_along_its_own_unfolding():
     shortest = mesh.shortest_paths
     ends, _ = mesh.closest_points([[0.12, 0.21, 0.0], [0.83, 0.67, 0.0]])
     exact = math.dist(*mesh.positions(ends)[:, :2])
-    sleeve = shortest.initial_sleeve(ends[0], ends[1])
-    corners, _ = shortest.unfold(sleeve)
+    sleeve = shortest.graph.initial_sleeve(ends[0], ends[1])
+    corners, _ = shortest.layout.unfold(sleeve)
     outcomes = []
     for shift in np.linspace(-0.3, 0.3, 61):
         aimed = corners[:-1] + [[z + shift * complex(-0.6, 0.8) for z in corners[-1]]]   # across the segment
-        first = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1], retries=0)
+        first = shortest.locally.straight_sleeve(sleeve, aimed, ends[0], ends[1], retries=0)
         if first is not None and first[1] is not None:
             continue                                               # straight at once
-        walked = shortest._straight_sleeve(sleeve, aimed, ends[0], ends[1])
+        walked = shortest.locally.straight_sleeve(sleeve, aimed, ends[0], ends[1])
         outcomes.append(("past" if first is None else "edge", walked is not None and walked[1] is not None))
         if outcomes[-1][1]:
             line = walked[1]
@@ -293,10 +293,10 @@ def test_the_walk_leaves_a_vertex_through_the_triangle_the_segment_enters():
     for angle in np.linspace(0.1, 2 * math.pi, 12, endpoint=False):
         aim = vertices[centre] + 0.37 * np.array([math.cos(angle), math.sin(angle), 0.0])
         target = mesh.closest_points([aim])[0][0]
-        sleeve = shortest._nearby_sleeve(source, target)
-        corners, _ = shortest.unfold(sleeve)
-        walked, _ = shortest._straight_sleeve(sleeve, corners, source, target)
-        length, _, _, _, path, _, _ = shortest._locally_shortest(walked, source, target)
+        sleeve = shortest.graph.nearby_sleeve(source, target)
+        corners, _ = shortest.layout.unfold(sleeve)
+        walked, _ = shortest.locally.straight_sleeve(sleeve, corners, source, target)
+        length, _, _, _, path, _, _ = shortest.locally.tighten(walked, source, target)
         assert len(path) == 2 and length == pytest.approx(math.dist(vertices[centre], aim), rel=1e-12)
 
 
@@ -312,7 +312,7 @@ def test_the_search_graph_diagonals_are_the_unfolded_distances():
     shortest = mesh.shortest_paths
     corners = np.arange(len(mesh.triangles) * 3)
     flat = mesh.triangles.ravel()
-    far = shortest.diagonal_end
+    far = shortest.graph.diagonal_end
     interior = far >= 0
     p, q = mesh.vertices[flat], mesh.vertices[np.where(interior, far, 0)]
     a = mesh.vertices[flat[3 * (corners // 3) + (corners + 1) % 3]]
@@ -323,8 +323,8 @@ def test_the_search_graph_diagonals_are_the_unfolded_distances():
     # convex at the shared edge a b: p and q on either side of it, a and b on either side of p q
     convex = interior & (cross(b - a, p - a) * cross(b - a, q - a) < 0) & (cross(q - p, a - p) * cross(q - p, b - p) < 0)
     assert convex.sum() > 10 and (interior & ~convex).sum() > 0
-    assert np.allclose(shortest.diagonal_length[convex], np.linalg.norm(p - q, axis=1)[convex], rtol=1e-12, atol=0)
-    assert np.all(np.isinf(shortest.diagonal_length[~convex]))
+    assert np.allclose(shortest.graph.diagonal_length[convex], np.linalg.norm(p - q, axis=1)[convex], rtol=1e-12, atol=0)
+    assert np.all(np.isinf(shortest.graph.diagonal_length[~convex]))
     ends = mesh.at_vertices([0, len(mesh.vertices) - 1])
     assert shortest.path(*ends).length == pytest.approx(float(np.linalg.norm(np.diff(mesh.positions(ends), axis=0))), rel=1e-12)
 
@@ -332,7 +332,7 @@ def test_the_search_graph_diagonals_are_the_unfolded_distances():
 def test_a_warm_start_sleeve_loses_its_loops():
     """A sleeve that comes back to a triangle has the stretch between the two visits cut out:
     every triangle once, in the order of first visits that survive."""
-    from manifolds.mesh.shortest import _without_loops
+    from manifolds.mesh.locally import _without_loops
     assert _without_loops([1, 2, 3, 2, 4, 5, 6, 4, 7]) == [1, 2, 4, 7]
     assert _without_loops([1, 1, 2, 1, 3]) == [1, 3]
     assert _without_loops([5, 6, 7, 8]) == [5, 6, 7, 8]
@@ -347,7 +347,7 @@ def _locally_shortest_on_a_rough_sphere(seed, count):
     found = []
     for _ in range(count):
         source, target = paths.mesh.at_vertices(rng.choice(len(vertices), 2, replace=False))
-        found.append(paths._locally_shortest(paths.initial_sleeve(source, target), source, target))
+        found.append(paths.locally.tighten(paths.graph.initial_sleeve(source, target), source, target))
     return paths, found
 
 
@@ -356,9 +356,9 @@ def _check_lent_layout(paths, changed, like, source, target, scale):
     keeps the old sleeve's frame), to 1e-12 of `scale`, with the same gates; along a run of
     gates a vertex keeps the very same coordinates, as the funnel needs; and the funnel's path
     from `source` to `target` through it bends at the fresh one's vertices."""
-    from manifolds.mesh.shortest import _in_plane
-    fresh, fresh_portals = paths.unfold(changed)
-    lent, lent_portals = paths.unfold(changed, like=like)
+    from manifolds.mesh.sleeve import _in_plane
+    fresh, fresh_portals = paths.layout.unfold(changed)
+    lent, lent_portals = paths.layout.unfold(changed, like=like)
     turn = (fresh[0][1] - fresh[0][0]) / (lent[0][1] - lent[0][0])
     assert abs(turn) == pytest.approx(1, rel=1e-12)
     moved = turn * (np.array(lent) - lent[0][0]) + fresh[0][0]
@@ -371,7 +371,7 @@ def _check_lent_layout(paths, changed, like, source, target, scale):
         for side in (0, 1):
             if before[side] == after[side]:
                 assert before[2 + side] == after[2 + side]
-    lent_path, fresh_path = (paths.funnel(_in_plane(source, layout[0]), _in_plane(target, layout[-1]), gates)
+    lent_path, fresh_path = (paths.layout.funnel(_in_plane(source, layout[0]), _in_plane(target, layout[-1]), gates)
                              for layout, gates in ((lent, lent_portals), (fresh, fresh_portals)))
     assert [v for _, v, _ in lent_path] == [v for _, v, _ in fresh_path]
     return lent
@@ -392,10 +392,10 @@ def test_a_sleeve_laid_out_from_one_before_is_laid_out_as_afresh():
         rows = mesh.triangles[sleeve].tolist()
         for k in range(1, len(path) - 1):
             first, last = _run_at(rows, path[k][1], path[k][2])
-            way = paths._way_round(sleeve, first, last, path[k][1])
+            way = paths.locally.way_round(sleeve, first, last, path[k][1])
             if way is None or first == 0 or last == len(sleeve) - 1:
                 continue
-            lent = _check_lent_layout(paths, paths._replaced(sleeve, [(first, last, way)]), like, source, target, length)
+            lent = _check_lent_layout(paths, paths.locally.replaced(sleeve, [(first, last, way)]), like, source, target, length)
             assert lent[:first] == corners[:first]
             rerouted += 1
         # two new triangles before the start, one after the end

@@ -55,6 +55,7 @@ def test_zip_ships_the_extension_and_nothing_else(built_zip):
         assert required in names
     for excluded in ("tests/", "bench/", "dev/", ".ci/", ".git/", "__pycache__/", "docs/", "out/"):
         assert not any(name.startswith(excluded) or f"/{excluded}" in name for name in names), excluded
+    assert "conftest.py" not in names and "pytest.ini" not in names
 
 
 @pytest.mark.install
