@@ -12,15 +12,15 @@ from functools import cached_property
 import numpy as np
 
 from .. import tolerances
-from ..errors import Interrupted, ManifoldError, as_float_array, fail_where
+from ..errors import Interrupted, ManifoldError, as_float_array, check_trailing_shape, fail_where
 from ..basic import BasicFunction, dynamical
 from ..space import Space
-from .locate import TriangleGrid, closest_near_vertices, nearest_hit_on_line
+from .locate import TriangleGrid, closest_near_vertices, closest_on_triangles, nearest_hit_on_line
 from .exact import ExactGeodesics
 from .paths import unreached
 from .shortest import ShortestPaths
 from .straightest import Straightest
-from .topology import Topology, polygons_to_triangles, weld_vertices
+from .topology import Topology, close_pairs, lonely_edge_vertices, polygons_to_triangles, weld_vertices
 
 
 def _triangle_geometry(vertices, triangles):
@@ -65,22 +65,57 @@ class MeshSurface(Space):
         vertices = as_float_array(vertices, "vertices")
         if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 3:
             raise ManifoldError(f"vertices: expected shape (V ≥ 3, 3), got {vertices.shape}")
+        # squares of coordinates must not overflow (lengths, areas, angles)
+        fail_where(np.abs(vertices) > LARGEST_COORDINATE, "vertices",
+                   f"coordinate beyond ±{LARGEST_COORDINATE:g} (lengths would overflow)", vertices)
         if triangles is None:
             if faces is None:
                 raise ManifoldError("give faces or triangles")
             triangles, triangle_face = polygons_to_triangles(faces)
         else:
-            triangles = np.array(triangles, dtype=np.int64)            # our own copy, kept
+            triangles = _indices(triangles, "triangles")             # our own copy, kept
             if triangles.ndim != 2 or triangles.shape[1] != 3:
                 raise ManifoldError(f"triangles: expected shape (T, 3), got {triangles.shape}")
             triangle_face = (np.arange(len(triangles)) if triangle_face is None
-                             else np.array(triangle_face, dtype=np.int64))
+                             else _indices(triangle_face, "triangle_face"))
+            if triangle_face.shape != (len(triangles),):
+                raise ManifoldError(f"triangle_face: expected one input face per triangle, shape ({len(triangles)},), "
+                                    f"got {triangle_face.shape}")
         out_of_range = (triangles < 0) | (triangles >= len(vertices))
         if np.any(out_of_range):
             t = int(np.argmax(out_of_range.any(axis=1)))
             raise ManifoldError(f"faces[{int(triangle_face[t])}]: vertex index out of range 0..{len(vertices) - 1}: "
                                 f"{triangles[t].tolist()}")
-        welded, self.input_vertex, first_input = weld_vertices(vertices)
+        try:
+            self._connect(vertices, triangles, triangle_face, like)
+            failure, boundary = None, np.flatnonzero(self.topology.is_boundary_vertex)
+            boundary = np.flatnonzero(np.isin(self.input_vertex, boundary)) if len(boundary) else boundary
+        except ManifoldError as error:              # perhaps a seam a rounding apart, pinched at its ends
+            failure, boundary = error, lonely_edge_vertices(triangles)
+        # boundary vertices a rounding apart (relative to the mesh's size) are one: a float32 seam
+        joins = close_pairs(vertices, boundary, WELD * _extent(vertices)) if len(boundary) > 1 else np.zeros((0, 2))
+        if len(joins):
+            self._connect(vertices, triangles, triangle_face, like, joins)
+        elif failure is not None:
+            raise failure
+        welded, triangles = self.vertices, self.triangles
+        self.scale = float(np.linalg.norm(welded.max(axis=0) - welded.min(axis=0)))
+        edge_length, self.corner_angle, cross = _triangle_geometry(welded, triangles)
+        self.angle_sum = np.bincount(triangles.reshape(-1), self.corner_angle.reshape(-1),
+                                     minlength=len(welded))
+        self.edge_length = edge_length.reshape(-1)                 # per half-edge
+        self.typical_edge = float(np.median(self.edge_length))
+        self.area = 0.5 * np.sqrt(np.einsum("ij,ij->i", cross, cross))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            normals = cross / (2.0 * self.area[:, None])
+        self.normal = np.where(self.area[:, None] > tolerances.SINGULAR * self.scale ** 2, normals, 0.0)
+        if self._same:
+            self._carry_over(like)
+
+    def _connect(self, vertices, triangles, triangle_face, like, joins=None):
+        """Weld (equal positions, and `joins`), drop the faces that collapse, and build or (from
+        `like`, same connectivity) take over the half-edge topology."""
+        welded, self.input_vertex, first_input = weld_vertices(vertices, joins)
         if len(welded) < len(vertices):
             triangles = self.input_vertex[triangles]
         collapsed = ((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
@@ -93,22 +128,10 @@ class MeshSurface(Space):
         self.vertices = welded
         self.triangles = triangles
         self.triangle_face = triangle_face
-        same = like is not None and like.connected_as(self)
+        self._same = like is not None and like.connected_as(self)
         # the first input vertex of each welded one names vertices in messages
-        self.topology = like.topology if same else Topology(triangles, len(welded), triangle_face,
-                                                            vertex_label=first_input)
-        self.scale = float(np.linalg.norm(welded.max(axis=0) - welded.min(axis=0)))
-        edge_length, self.corner_angle, cross = _triangle_geometry(welded, triangles)
-        self.angle_sum = np.bincount(triangles.reshape(-1), self.corner_angle.reshape(-1),
-                                     minlength=len(welded))
-        self.edge_length = edge_length.reshape(-1)                 # per half-edge
-        self.typical_edge = float(np.median(self.edge_length))
-        self.area = 0.5 * np.sqrt(np.einsum("ij,ij->i", cross, cross))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            normals = cross / (2.0 * self.area[:, None])
-        self.normal = np.where(self.area[:, None] > tolerances.SINGULAR * self.scale ** 2, normals, 0.0)
-        if same:
-            self._carry_over(like)
+        self.topology = like.topology if self._same else Topology(triangles, len(welded), triangle_face,
+                                                                  vertex_label=first_input)
 
     def connected_as(self, other):
         """Whether `other` has this surface's vertices (by number), triangles and faces."""
@@ -184,6 +207,62 @@ class MeshSurface(Space):
         np.put_along_axis(bary, (corner % 3)[..., None], 1.0, axis=-1)
         return self.surface_points(corner // 3, bary)
 
+    # -- input faces -----------------------------------------------------------------------------
+    @cached_property
+    def _face_triangles(self):
+        """(offsets, triangles): the internal triangles of each input face, in one block per face."""
+        faces = int(max(self.triangle_face.max(initial=-1), self.dropped_faces.max(initial=-1))) + 1
+        order = np.argsort(self.triangle_face, kind="stable")
+        offsets = np.concatenate([[0], np.cumsum(np.bincount(self.triangle_face, minlength=faces))])
+        return offsets, order
+
+    def _triangles_of_face(self, face, name):
+        offsets, order = self._face_triangles
+        if not 0 <= face < len(offsets) - 1:
+            raise ManifoldError(f"{name}: no input face {face} (faces 0..{len(offsets) - 2})")
+        found = order[offsets[face]:offsets[face + 1]]
+        if not len(found):
+            raise ManifoldError(f"{name}: input face {face} was dropped (its vertices collapse to fewer than three)")
+        return found
+
+    def face_points(self, faces, positions, name="face points"):
+        """Surface points (k, 4) on given input faces (k,) at (or nearest to) 3D positions (k, 3):
+        the map from the faces the mesh was made of to the engine's triangles, which differ where
+        n-gons were split or faces dropped. A point given by weights over a face's corners is
+        the position Σ w_i v_i."""
+        faces = _indices(faces, f"{name} (faces)").reshape(-1)
+        positions = as_float_array(positions, f"{name} (positions)").reshape(-1, 3)
+        if len(positions) != len(faces):
+            raise ManifoldError(f"{name}: {len(faces)} faces but {len(positions)} positions")
+        out = np.empty((len(faces), 4))
+        for i, (face, position) in enumerate(zip(faces.tolist(), positions)):
+            triangles = self._triangles_of_face(face, f"{name}[{i}]")
+            corners = self.vertices[self.triangles[triangles]]
+            bary, distance = closest_on_triangles(position, corners[:, 0], corners[:, 1], corners[:, 2])
+            best = int(np.argmin(distance))
+            out[i] = [float(triangles[best]), *bary[best]]
+        return out
+
+    def at_face_corners(self, faces, vertices, name="face corners"):
+        """Surface points (k, 4) at input vertices (k,) taken in a triangle of given input faces
+        (k,) holding them: a vertex as a corner of the face it was picked on."""
+        faces = _indices(faces, f"{name} (faces)").reshape(-1)
+        vertices = _indices(vertices, f"{name} (vertices)").reshape(-1)
+        if len(vertices) != len(faces):
+            raise ManifoldError(f"{name}: {len(faces)} faces but {len(vertices)} vertices")
+        fail_where((vertices < 0) | (vertices >= len(self.input_vertex)), f"{name} (vertices)",
+                   f"vertex index out of range 0..{len(self.input_vertex) - 1}", vertices)
+        out = np.zeros((len(faces), 4))
+        for i, (face, vertex) in enumerate(zip(faces.tolist(), self.input_vertex[vertices].tolist())):
+            for triangle in self._triangles_of_face(face, f"{name}[{i}]").tolist():
+                row = self.triangles[triangle].tolist()
+                if vertex in row:
+                    out[i, 0], out[i, 1 + row.index(vertex)] = triangle, 1.0
+                    break
+            else:
+                raise ManifoldError(f"{name}[{i}]: input face {face} has no corner at vertex {int(vertices[i])}")
+        return out
+
     @cached_property
     def frames(self):
         """Per half-edge (3T, 3): its length, and its triangle's third corner (x, y) in its frame
@@ -228,8 +307,12 @@ class MeshSurface(Space):
     FEW_QUERIES = 16
 
     def closest_points(self, positions, name="positions"):
-        """The closest surface points (k, 4) to 3D positions (k, 3), and their distances (k,)."""
-        positions = as_float_array(positions, name).reshape(-1, 3)
+        """The closest surface points (k, 4) to 3D positions (k, 3) or one (3,), and their
+        distances (k,)."""
+        positions = as_float_array(positions, name)
+        if positions.ndim not in (1, 2) or positions.shape[-1] != 3:
+            raise ManifoldError(f"{name}: expected positions of shape (k, 3) or (3,), got {positions.shape}")
+        positions = positions.reshape(-1, 3)
         if "grid" in self.__dict__ or len(positions) > self.FEW_QUERIES:
             found = [self.grid.closest(p) for p in positions]
         else:
@@ -270,6 +353,33 @@ class MeshSurface(Space):
         bary = np.clip(x[..., 1:], 0.0, None)
         return np.concatenate([x[..., :1], bary / bary.sum(axis=-1, keepdims=True)], axis=-1)
 
+    def _points(self, points, name):
+        """Surface points (..., 4) validated as `check` does (a ManifoldError naming `name`, the
+        first bad index and the broken condition), returned as given where they are on the
+        surface (their bits are the keys of remembered paths) and projected where a coordinate
+        lies a rounding below 0."""
+        array = as_float_array(points, name)
+        check_trailing_shape(array, self.point_shape, name, self.name)
+        for condition, residual in self.conditions(array):
+            fail_where(residual > tolerances.MEMBERSHIP, name,
+                       f"must satisfy {condition} (tolerance {tolerances.MEMBERSHIP:g})", residual)
+        if np.any(array[..., 1:] < 0):
+            array = self.project(array)
+        return array
+
+    #: A tangent vector longer than this many times the mesh's size is refused by exp: its walk
+    #: would cross the mesh that many times (an error of units, as a rule).
+    LONGEST_WALK = 100.0
+
+    def _vectors(self, vectors, name):
+        """Tangent vectors (..., 3), finite and no longer than LONGEST_WALK times the mesh's size."""
+        array = as_float_array(vectors, name)
+        check_trailing_shape(array, (3,), name, "a tangent vector of a mesh surface")
+        length = np.linalg.norm(array, axis=-1)
+        fail_where(length > self.LONGEST_WALK * self.scale, name,
+                   f"longer than {self.LONGEST_WALK:g} times the mesh's size ({self.scale:.6g})", length)
+        return array
+
     def same_component(self, points, name="control points"):
         """Raise unless all surface points lie on one connected component."""
         labels = self.component[self.split(points)[0]].reshape(-1)
@@ -307,11 +417,14 @@ class MeshSurface(Space):
         """The shortest geodesic (a GeodesicPath) between surface points x and y (4,), exact; or,
         with `exact` off, a locally shortest one, which `guide`, a stretch of a nearby path
         (GeodesicPath.stretch), warm-starts."""
+        x, y = self._points(x, "x"), self._points(y, "y")
+        if x.shape != (4,) or y.shape != (4,):
+            raise ManifoldError(f"path: x and y are one surface point each (4,), got {x.shape} and {y.shape}")
         self.same_component(np.stack([x, y]), "geodesic end points")
         return self.shortest_paths.path(x, y, guide, exact)
 
     def dist(self, x, y):
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        x, y = self._points(x, "x"), self._points(y, "y")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
         return np.array([path.length for path in self._exact_paths(xs, ys)]).reshape(batch)
@@ -319,7 +432,7 @@ class MeshSurface(Space):
     def log(self, x, y):
         """The initial tangent of the shortest path from x to y, scaled by its length, as a 3D
         vector in the plane of x's triangle (a vertex's cone by the polar map)."""
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        x, y = self._points(x, "x"), self._points(y, "y")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
         out = np.array([self._into_frame(a, int(path.triangles[0]), path.first_direction) * path.length
@@ -365,7 +478,8 @@ class MeshSurface(Space):
 
     def exp(self, x, v):
         """The end of the straightest geodesic from x along v (stops at the boundary)."""
-        return self._pairs(lambda a, b: self.straightest.trace(a, b).point, x, v, (4,))
+        return self._pairs(lambda a, b: self.straightest.trace(a, b).point, self._points(x, "x"),
+                           self._vectors(v, "v"), (4,))
 
     def geodesic_segment(self, x, y, t):
         """Φ_t(x, y): the point at arc-length fraction t of the exact shortest geodesic (Fig. 5),
@@ -387,8 +501,7 @@ class MeshSurface(Space):
         """Φ_t for either kind of shortest geodesic. A pair that lies on a path found before takes
         that path's part between them (a part of a shortest path, or of a locally shortest one,
         is one of the same kind)."""
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        t = as_float_array(t, "t")
+        x, y, t = self._points(x, "x"), self._points(y, "y"), as_float_array(t, "t")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
         columns = batch[-1] if batch else 1
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, columns, 4) for a in (x, y))
@@ -563,7 +676,7 @@ class MeshSurface(Space):
         `log`) whose straightest walk ends at y, found by shooting from the shortest path's
         (`Straightest.aim`). Raises ManifoldError where y lies in the shadow of a vertex that
         every straightest geodesic from x passes on one side or the other."""
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        x, y = self._points(x, "x"), self._points(y, "y")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
         guesses = self.log(xs, ys)
@@ -573,8 +686,7 @@ class MeshSurface(Space):
     def straightest_segment(self, x, y, t):
         """Φ_t(x, y) = exp(x, t · log(x, y)) with the straightest exp and its inverse (Section 3):
         Φ_0 = x and Φ_1 = y as given (Definition 1), the walk between."""
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        t = np.asarray(t, dtype=np.float64)
+        x, y, t = self._points(x, "x"), self._points(y, "y"), as_float_array(t, "t")
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1], t.shape)
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
         ts = np.broadcast_to(t, batch).reshape(-1)
@@ -599,7 +711,7 @@ class MeshSurface(Space):
 
     def tangent_projection_log(self, x, y):
         """g(x, y) = y − x − ⟨y − x, n⟩ n with n the normal of x's triangle (Example 15)."""
-        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        x, y = self._points(x, "x"), self._points(y, "y")
         d = self.positions(y) - self.positions(x)
         n = self.normal[self.split(x)[0]]
         return d - np.sum(d * n, axis=-1, keepdims=True) * n
@@ -607,7 +719,7 @@ class MeshSurface(Space):
     def tangent_projection_exp(self, x, v):
         """f(x, v): the surface point on the normal line through x + v nearest to x + v — the
         local inverse of g, where the surface is a graph over x's tangent plane."""
-        x, v = np.asarray(x, dtype=np.float64), np.asarray(v, dtype=np.float64)
+        x, v = self._points(x, "x"), self._vectors(v, "v")
         batch = np.broadcast_shapes(x.shape[:-1], v.shape[:-1])
         xs = np.broadcast_to(x, batch + (4,)).reshape(-1, 4)
         vs = np.broadcast_to(v, batch + (3,)).reshape(-1, 3)
@@ -634,6 +746,34 @@ class MeshSurface(Space):
         weights = self.area / self.area.sum()
         triangles = rng.choice(len(self.triangles), size=count, p=weights)
         return self.surface_points(triangles, rng.dirichlet([1, 1, 1], size=count)).reshape(size + (4,))
+
+
+#: Coordinates beyond this are refused: their squares would overflow.
+LARGEST_COORDINATE = 1e150
+#: Boundary vertices closer than this, relative to the mesh's size, are welded: the seam of a
+#: mirrored half whose float32 positions differ by a rounding.
+WELD = 1e-6
+
+
+def _extent(vertices):
+    return float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+
+
+def _indices(values, name):
+    """An integer index array (a copy) of `values`; ManifoldError for anything else (strings,
+    fractions, NaN)."""
+    try:
+        array = np.array(values)
+    except (TypeError, ValueError) as exc:
+        raise ManifoldError(f"{name}: not an array of vertex indices ({exc})") from None
+    if array.dtype.kind in "iu":
+        return array.astype(np.int64)
+    if array.dtype.kind == "f" and array.size and np.all(np.isfinite(array)) and np.all(array == np.round(array)):
+        return array.astype(np.int64)
+    if array.dtype.kind == "f" and array.size == 0:
+        return array.astype(np.int64)
+    raise ManifoldError(f"{name}: expected integer vertex indices, got {array.dtype} values"
+                        + ("" if array.dtype.kind not in "fc" else " that are not all whole numbers"))
 
 
 def _keep(recent, key, value, limit):

@@ -36,21 +36,27 @@ def polygons_to_triangles(faces):
     Returns (triangles (T, 3), triangle_face (T,)). Fans suit the convex faces of modelling
     meshes; for other n-gons pass a triangulation (Blender's loop_triangles) and its face map.
     """
+    if isinstance(faces, np.ndarray) and faces.ndim != 2 and faces.dtype != object:
+        raise ManifoldError(f"faces: expected a (F, k) index array or a sequence of index sequences, got shape "
+                            f"{faces.shape}")
     if isinstance(faces, np.ndarray) and faces.ndim == 2:
-        faces = faces.astype(np.int64, copy=False)
+        faces = _face_indices(faces, "faces")
         k = faces.shape[1]
         if k < 3:
             raise ManifoldError(f"faces: need at least 3 vertices per face, got shape {faces.shape}")
         fan = np.arange(1, k - 1)
         triangles = np.stack([np.repeat(faces[:, :1], k - 2, axis=1), faces[:, fan], faces[:, fan + 1]], axis=-1)
         return triangles.reshape(-1, 3), np.repeat(np.arange(len(faces)), k - 2)
-    sizes = np.array([len(face) for face in faces], dtype=np.int64)
+    try:
+        sizes = np.array([len(face) for face in faces], dtype=np.int64)
+    except TypeError:
+        raise ManifoldError("faces: expected a (F, k) index array or a sequence of index sequences") from None
     if len(sizes) == 0:
         raise ManifoldError("faces: the mesh has no faces")
     if np.any(sizes < 3):
         i = int(np.argmax(sizes < 3))
         raise ManifoldError(f"faces[{i}]: a face needs at least 3 vertices, got {int(sizes[i])}")
-    flat = np.concatenate([np.asarray(face, dtype=np.int64) for face in faces])
+    flat = np.concatenate([_face_indices(face, f"faces[{i}]") for i, face in enumerate(faces)])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     face_of = np.repeat(np.arange(len(sizes)), sizes - 2)
     offset = np.arange(len(face_of)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
@@ -60,36 +66,87 @@ def polygons_to_triangles(faces):
     return np.stack([first, second, third], axis=1), face_of
 
 
+def _face_indices(face, name):
+    """A face's vertex indices as int64; ManifoldError for strings, fractions or NaN."""
+    array = np.asarray(face)
+    if array.dtype.kind in "iu":
+        return array.astype(np.int64, copy=False)
+    if array.dtype.kind == "f" and np.all(np.isfinite(array)) and np.all(array == np.round(array)):
+        return array.astype(np.int64)
+    raise ManifoldError(f"{name}: expected integer vertex indices, got {array.dtype} values")
+
+
 #: Odd 64-bit multipliers that mix a position's three coordinates into one sort key.
 _MIX = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9], dtype=np.uint64)
 
 
-def weld_vertices(vertices):
-    """Merge vertices at identical positions (split UV seams, duplicated vertices).
+def weld_vertices(vertices, joins=None):
+    """Merge vertices at identical positions (split UV seams, duplicated vertices), and the
+    pairs of input vertices `joins` (k, 2) (see `close_pairs`).
 
-    Returns (unique positions, map from input vertex to welded vertex, the first input vertex of
-    each welded one). Welded vertices keep the order of their first input vertex, so a mesh
-    whose vertices move but stay apart (a sculpt stroke) keeps its numbering."""
+    Returns (positions of the welded vertices (the first input vertex's), map from input vertex
+    to welded vertex, the first input vertex of each welded one). Welded vertices keep the order
+    of their first input vertex, so a mesh whose vertices move but stay apart (a sculpt stroke)
+    keeps its numbering."""
     exact = np.ascontiguousarray(vertices, dtype=np.float64) + 0.0      # −0.0 becomes 0.0
+    group = _same_positions(exact)
+    if joins is not None and len(joins):
+        label = np.arange(len(exact)) if group is None else group
+        group = connected_labels(int(label.max()) + 1, label[joins[:, 0]], label[joins[:, 1]])[label]
+    if group is None:
+        identity = np.arange(len(vertices))
+        return exact, identity, identity
+    # each group by its smallest input vertex, in their order
+    first = np.full(int(group.max()) + 1, len(vertices), dtype=np.int64)
+    np.minimum.at(first, group, np.arange(len(vertices)))
+    present = first < len(vertices)
+    rank = np.full(len(first), -1, dtype=np.int64)
+    rank[np.flatnonzero(present)[np.argsort(first[present])]] = np.arange(int(present.sum()))
+    welded_of = rank[group]
+    first = np.sort(first[present])
+    return exact[first], welded_of, first
+
+
+def _same_positions(exact):
+    """A group label per vertex, equal for equal positions (None when all differ)."""
     bits = exact.view(np.uint64)
     key = (bits[:, 0] * _MIX[0]) ^ (bits[:, 1] * _MIX[1]) ^ (bits[:, 2] * _MIX[2])
     sorted_key = np.sort(key)
     if not np.any(sorted_key[1:] == sorted_key[:-1]):
-        # distinct keys, distinct positions: nothing to weld (equal positions give equal keys)
-        identity = np.arange(len(vertices))
-        return exact, identity, identity
-    order = np.lexsort(exact.T[::-1])                    # stable: equal positions by input index
+        return None                 # distinct keys, distinct positions (equal positions give equal keys)
+    order = np.lexsort(exact.T[::-1])
     ordered = exact[order]
-    new_group = np.ones(len(vertices), dtype=bool)
+    new_group = np.ones(len(exact), dtype=bool)
     new_group[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
-    group = np.cumsum(new_group) - 1
-    first = order[new_group]                             # each group's smallest input index
-    rank = np.empty(len(first), dtype=np.int64)
-    rank[np.argsort(first)] = np.arange(len(first))
-    welded_of = np.empty(len(vertices), dtype=np.int64)
-    welded_of[order] = rank[group]
-    first = np.sort(first)
-    return exact[first], welded_of, first
+    group = np.empty(len(exact), dtype=np.int64)
+    group[order] = np.cumsum(new_group) - 1
+    return group
+
+
+def close_pairs(positions, candidates, tolerance):
+    """Pairs (k, 2) of the vertices `candidates` (indices into `positions`) at distinct positions
+    that share a cell of a grid of `tolerance` in any of the grid's eight shifts by half a cell:
+    every pair closer than half a cell in each coordinate is among them, none farther than √3
+    cells."""
+    candidates = np.unique(np.asarray(candidates, dtype=np.int64))
+    points = np.asarray(positions, dtype=np.float64)[candidates]
+    pairs = []
+    for shift in range(8):
+        offset = np.array([(shift >> axis) & 1 for axis in range(3)]) * 0.5
+        cell = np.floor(points / tolerance + offset).astype(np.int64)
+        order = np.lexsort(cell.T[::-1])
+        same = np.all(cell[order][1:] == cell[order][:-1], axis=1)
+        same &= np.any(points[order][1:] != points[order][:-1], axis=1)
+        pairs.append(np.stack([candidates[order][:-1][same], candidates[order][1:][same]], axis=1))
+    return np.concatenate(pairs)
+
+
+def lonely_edge_vertices(triangles):
+    """The vertices of edges that only one triangle has (the boundary of a surface that may not
+    be manifold)."""
+    edges = np.sort(np.stack([triangles, np.roll(triangles, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    return np.unique(unique[counts == 1])
 
 
 def stable_sort(keys, bound):
