@@ -19,6 +19,7 @@ from .locate import TriangleGrid, closest_near_vertices, closest_on_triangles, n
 from .exact import ExactGeodesics
 from .paths import unreached
 from .shortest import ShortestPaths
+from .aiming import Aiming
 from .straightest import Straightest
 from .topology import Topology, close_pairs, lonely_edge_vertices, polygons_to_triangles, weld_vertices
 
@@ -400,6 +401,10 @@ class MeshSurface(Space):
     def straightest(self):
         return Straightest(self)
 
+    @cached_property
+    def aiming(self):
+        return Aiming(self, self.straightest)
+
     def _pairs(self, function, x, y, out_shape):
         """Apply `function(x_i, y_i)` over the broadcast batch of x (..., 4) and y (..., ·)."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
@@ -680,7 +685,7 @@ class MeshSurface(Space):
         batch = np.broadcast_shapes(x.shape[:-1], y.shape[:-1])
         xs, ys = (np.broadcast_to(a, batch + (4,)).reshape(-1, 4) for a in (x, y))
         guesses = self.log(xs, ys)
-        out = np.array([self.straightest.aim(a, b, guess) for a, b, guess in zip(xs, ys, guesses)]).reshape(-1, 3)
+        out = np.array([self.aiming.aim(a, b, guess) for a, b, guess in zip(xs, ys, guesses)]).reshape(-1, 3)
         return out.reshape(batch + (3,))
 
     def straightest_segment(self, x, y, t):
