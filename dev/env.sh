@@ -71,6 +71,23 @@ ensure_bpy_env() {
   echo "$env/bin/python"
 }
 
+# Node.js 18 or newer (its test runner runs the Flamenco job type's tests); prints its path.
+ensure_node() {
+  local node
+  node="$(command -v node || true)"
+  if [ -z "$node" ] || ! "$node" -e 'process.exit(parseInt(process.versions.node) < 18 ? 1 : 0)'; then
+    if [ "$(id -u)" -ne 0 ] || ! command -v apt-get >/dev/null; then
+      echo "the Flamenco job type's tests need Node.js 18 or newer (install it with your package manager)" >&2
+      return 1
+    fi
+    echo "installing Node.js for the Flamenco job type's tests" >&2
+    apt-get update -qq >&2
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nodejs >&2
+    node="$(command -v node)"
+  fi
+  echo "$node"
+}
+
 # The real meshes of dev/real_meshes.py, fetched once with `python` into $VENVS/meshes; prints that
 # directory.
 ensure_real_meshes() {

@@ -18,5 +18,15 @@ for version in $VERSIONS; do
   summary+=("Blender $version: pytest exit $code")
   [ $code -eq 0 ] || status=1
 done
+# The Flamenco job type (JavaScript) once, with Node's test runner.
+if [ $# -eq 0 ]; then
+  echo "=== Flamenco job type ==="
+  set +e
+  node="$(ensure_node)" && (cd "$REPO" && "$node" --test tests/flamenco/)
+  code=$?
+  set -e
+  summary+=("Flamenco job type: node --test exit $code")
+  [ $code -eq 0 ] || status=1
+fi
 printf '%s\n' "${summary[@]}"
 exit $status
