@@ -1,4 +1,4 @@
-# Sourced by dev/test.sh and dev/demo.sh: makes a Python environment with one bpy release.
+# Sourced by dev/test.sh and dev/figures.sh: makes a Python environment with one bpy release.
 #   ensure_bpy_env VERSION   ->  prints the environment's python path
 set -euo pipefail
 

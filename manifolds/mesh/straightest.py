@@ -275,6 +275,21 @@ class Straightest:
             layouts.append(placed)
         raise ManifoldError("straightest geodesic: the walk did not end (a degenerate mesh)")
 
+    def polyline(self, point, trace):
+        """The walk of `trace` from `point` as surface points (k + 1, 4): where it enters each
+        triangle it crossed, then its end. Along the ray the barycentrics of each laid-out triangle
+        change linearly, so its entry is where the last of them to turn non-negative does."""
+        points, travelled = [np.asarray(point, dtype=np.float64)], 0.0
+        for triangle, placed in list(zip(trace.triangles, trace.layouts))[1:]:
+            here = _weights(trace.start, placed)
+            rate = _weights(trace.start + trace.heading, placed) - here
+            travelled = max([travelled] + [-here[k] / rate[k] for k in range(3) if rate[k] > 0])
+            travelled = min(travelled, trace.travelled)
+            bary = _barycentric(trace.start + trace.heading * travelled, placed)
+            points.append(np.concatenate([[float(triangle)], bary]))
+        points.append(trace.point)
+        return np.stack(points)
+
     def _end(self, triangle, placed, point, heading, crossed, travelled, hit_boundary, layouts, start):
         """The Trace of a walk ending at `point` (complex) of `triangle` laid out at `placed`."""
         bary = _barycentric(point, placed)

@@ -298,6 +298,20 @@ class MeshSurface(Space):
         length = np.linalg.norm(mixed, axis=-1, keepdims=True)
         return np.where(length > 1e-12, mixed / np.where(length > 1e-12, length, 1.0), self.normal[triangle])
 
+    def tangent_directions(self, x, angles):
+        """Unit tangent vectors (k, 3) at surface point x (4,), at `angles` (k,) radians from its
+        triangle's first edge (corner 0 → 1), counter-clockwise about the normal: a fan for exp.
+        At a vertex, exp reads them by the polar map (straightest.py)."""
+        x = self._points(x, "x")
+        if x.shape != (4,):
+            raise ManifoldError(f"tangent_directions: x is one surface point (4,), got {x.shape}")
+        angles = as_float_array(angles, "angles")
+        triangle = int(x[0])
+        along = self.vertices[self.triangles[triangle, 1]] - self.vertices[self.triangles[triangle, 0]]
+        along = along / np.linalg.norm(along)
+        across = np.cross(self.normal[triangle], along)
+        return np.cos(angles)[..., None] * along + np.sin(angles)[..., None] * across
+
     @cached_property
     def grid(self):
         return TriangleGrid(self.vertices, self.triangles)
@@ -485,6 +499,16 @@ class MeshSurface(Space):
         """The end of the straightest geodesic from x along v (stops at the boundary)."""
         return self._pairs(lambda a, b: self.straightest.trace(a, b).point, self._points(x, "x"),
                            self._vectors(v, "v"), (4,))
+
+    def straightest_path(self, x, v):
+        """The straightest geodesic from surface point x (4,) along v (3,) for |v| (exp's walk,
+        Fig. 4) as a polyline of surface points (k + 1, 4): x, where it enters each triangle it
+        crosses, and its end (at the boundary, if it gets there first)."""
+        x, v = self._points(x, "x"), self._vectors(v, "v")
+        if x.shape != (4,) or v.shape != (3,):
+            raise ManifoldError(f"straightest_path: x is one surface point (4,) and v one vector (3,), got "
+                                f"{x.shape} and {v.shape}")
+        return self.straightest.polyline(x, self.straightest.trace(x, v))
 
     def geodesic_segment(self, x, y, t):
         """Φ_t(x, y): the point at arc-length fraction t of the exact shortest geodesic (Fig. 5),

@@ -205,3 +205,62 @@ def test_a_target_in_a_saddles_shadow_is_said_to_be_unreachable():
     (beside,), _ = mesh.closest_points([[0.5, 0.6, 1.5 * (0.5 ** 2 - 0.6 ** 2)]])
     v = mesh.straightest_log(a, beside)
     assert np.abs(mesh.positions(mesh.exp(a, v)) - mesh.positions(beside)).max() < 1e-9
+
+
+def test_tangent_directions_fan_out_in_the_triangle_plane():
+    """The fan of Fig. 4: unit vectors in the plane of x's triangle at the angles asked, the first
+    along the triangle's first edge; walking them on a flat grid goes straight at those angles."""
+    surface = MeshSurface(*icosphere(2))
+    rng = np.random.default_rng(3)
+    x = surface.random(rng)
+    angles = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    fan = surface.tangent_directions(x, angles)
+    triangle = int(x[0])
+    first = surface.vertices[surface.triangles[triangle, 1]] - surface.vertices[surface.triangles[triangle, 0]]
+    assert np.allclose(np.linalg.norm(fan, axis=1), 1.0, atol=1e-12)
+    assert np.allclose(fan @ surface.normal[triangle], 0.0, atol=1e-12)
+    assert np.allclose(fan[0], first / np.linalg.norm(first), atol=1e-12)
+    turns = np.arctan2(np.cross(fan[0], fan) @ surface.normal[triangle], fan @ fan[0])
+    assert np.allclose(np.mod(turns, 2 * np.pi), angles, atol=1e-12)      # counter-clockwise about the normal
+    flat = MeshSurface(*grid(6))
+    centre = flat.closest_points(np.array([0.5, 0.5, 0.0]))[0][0]
+    ends = flat.positions(flat.exp(np.broadcast_to(centre, (12, 4)), 0.3 * flat.tangent_directions(centre, angles)))
+    start = flat.positions(centre)
+    walked = ends - start
+    assert np.allclose(np.linalg.norm(walked, axis=1), 0.3, atol=1e-12)
+    assert np.allclose(np.mod(np.arctan2(walked[:, 1], walked[:, 0]) - np.arctan2(walked[0, 1], walked[0, 0]),
+                              2 * np.pi), angles, atol=1e-9)
+    with pytest.raises(mf.ManifoldError, match="angles: contains NaN"):
+        surface.tangent_directions(x, [0.0, np.nan])
+
+
+def test_straightest_path_is_the_walk_of_exp_as_a_polyline():
+    """straightest_path(x, v): starts at x, ends at exp(x, v), one point per triangle entered; its
+    length is |v| (the walk is straight in its unfolding, so the 3D polyline within each triangle
+    is exact); every point lies on the walk (the walk of a shorter vector ends there); on a flat
+    grid the points are collinear."""
+    surface = MeshSurface(noisy(icosphere(3)[0], 0.02), icosphere(3)[1])
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        x = surface.random(rng)
+        v = 1.3 * surface.tangent_directions(x, [rng.uniform(0, 2 * np.pi)])[0]
+        points = surface.straightest_path(x, v)
+        trace = surface.straightest.trace(x, v)
+        assert np.array_equal(points[0], x) and np.allclose(points[-1], surface.exp(x, v), atol=1e-12)
+        assert len(points) == len(trace.triangles) + 1
+        assert points[1:-1, 0].tolist() == trace.triangles[1:]
+        positions = surface.positions(points)
+        steps = np.linalg.norm(np.diff(positions, axis=0), axis=1)
+        assert steps.sum() == pytest.approx(1.3, rel=1e-9)
+        lengths = np.concatenate([[0.0], np.cumsum(steps)])
+        for k in (3, len(points) // 2):
+            assert np.allclose(surface.positions(surface.exp(x, v * lengths[k] / 1.3)), positions[k], atol=1e-9)
+    flat = MeshSurface(*grid(6))
+    centre = flat.closest_points(np.array([0.21, 0.33, 0.0]))[0][0]
+    path = flat.positions(flat.straightest_path(centre, np.array([0.5, 0.4, 0.0])))
+    direction = np.array([0.5, 0.4, 0.0]) / np.linalg.norm([0.5, 0.4, 0.0])
+    offsets = path - path[0]
+    assert np.allclose(offsets - (offsets @ direction)[:, None] * direction, 0.0, atol=1e-12)
+    assert len(path) > 4
+    with pytest.raises(mf.ManifoldError, match="one vector"):
+        flat.straightest_path(centre, np.zeros((2, 3)))
