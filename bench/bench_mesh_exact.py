@@ -12,8 +12,8 @@ ours ÷ potpourri3d's over the same pairs in the same round, the median of the r
 returns one locally shortest path (an edge path straightened by flips). The exactness columns
 count the pairs within 1e-6 relative of MMP's distance, measured on the part of the mesh that
 meets the ellipsoid |x − a| + |x − b| ≤ L of our exact length (every shorter path lies there).
-Set-up memory is the peak resident size of a process that only sets up, less that of one that
-only loads the mesh. The table goes to docs/benchmarks/mesh.md with the machine and date.
+Set-up memory is the resident memory a fresh process holds after setting up (the solver alive),
+less what it held with the mesh loaded. The table goes to docs/benchmarks/mesh.md with the machine and date.
 """
 
 import os
@@ -74,31 +74,37 @@ LABEL = {"bunny": "bunny scan", "bunny16": "bunny, subdivided", "bunny64": "bunn
 
 
 def setup_memory(name, tool):
-    """Peak resident MiB of a fresh process that sets `tool` up on mesh `name`, less one that
-    only loads it."""
-    def peak(which):
-        out = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", name, which],
-                             capture_output=True, text=True, check=True)
-        return json.loads(out.stdout.strip().splitlines()[-1])
-    base = peak("load")
-    found = peak(tool)
-    return (found["peak"] - base["peak"]) / 1024.0, found["seconds"]
+    """(MiB, CPU seconds) of setting `tool` up on mesh `name` in a fresh process: the resident
+    memory the set-up holds (its objects alive), beyond that of the loaded mesh."""
+    out = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", name, tool],
+                         capture_output=True, text=True, check=True)
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    return found["held"] / 2 ** 20, found["seconds"]
+
+
+def resident_bytes():
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
 def child(name, which):
-    """Run by setup_memory: load the mesh, set one tool up, print the peak size and CPU seconds."""
-    import resource
+    """Run by setup_memory: load the mesh, set one tool up, print the memory it holds and its CPU
+    seconds."""
+    import gc
     vertices, faces = mesh_data(name)
+    gc.collect()
+    before = resident_bytes()
     start = time.process_time()
     if which == "ours":
-        mesh = MeshSurface(vertices, triangles=faces)
-        mesh.shortest_paths.graph.diagonal_length   # the search graph, measured
-        mesh.exact_geodesics.tables()
-    elif which == "potpourri3d":
+        tool = MeshSurface(vertices, triangles=faces)
+        tool.shortest_paths.graph.diagonal_length   # the search graph, measured
+        tool.exact_geodesics.tables()
+    else:
         import potpourri3d
-        potpourri3d.EdgeFlipGeodesicSolver(vertices, faces)
+        tool = potpourri3d.EdgeFlipGeodesicSolver(vertices, faces)
     seconds = time.process_time() - start
-    print(json.dumps({"peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "seconds": seconds}))
+    gc.collect()
+    print(json.dumps({"held": resident_bytes() - before, "seconds": seconds, "alive": tool is not None}))
 
 
 def vertex_pairs(mesh, rng, count, near):
@@ -221,8 +227,9 @@ def main(argv=None):
         label, count = LABEL[name], f"{len(faces):,}"
         ours_mib, ours_setup = setup_memory(name, "ours")
         theirs_mib, theirs_setup = setup_memory(name, "potpourri3d")
-        row(label, count, "set-up (s; peak MiB)", f"{ours_setup:.3g}; {ours_mib:.0f}", f"{theirs_setup:.3g}; "
-            f"{theirs_mib:.0f}", f"{ours_setup / theirs_setup:.2f}; {ours_mib / theirs_mib:.2f}", "", "", "", "")
+        row(label, count, "set-up (s; MiB held)", f"{ours_setup:.3g}; {ours_mib:.0f}", f"{theirs_setup:.3g}; "
+            f"{theirs_mib:.0f}", f"{ours_setup / theirs_setup:.2f}; {ours_mib / max(theirs_mib, 1.0):.2f}",
+            "", "", "", "")
         mesh = MeshSurface(vertices, triangles=faces)
         mesh.shortest_paths.graph.diagonal_length, mesh.exact_geodesics.tables()
         solver = potpourri3d.EdgeFlipGeodesicSolver(mesh.vertices, mesh.triangles)
