@@ -126,8 +126,4 @@ class MBEZIER_OT_add_sphere_curve(bpy.types.Operator):
         return {'FINISHED'}
 
 
-def draw_add_menu(menu, context):
-    menu.layout.operator(MBEZIER_OT_add_sphere_curve.bl_idname, icon='SPHERE')
-
-
 classes = (MBEZIER_OT_add_sphere_curve,)

@@ -194,10 +194,5 @@ def rebuild_along(spine, objects):
             rebuild(obj)
 
 
-def draw_add_menu(menu, context):
-    for kind, label, _ in KIND_ITEMS:
-        menu.layout.operator(MBEZIER_OT_add_surface.bl_idname, text=label, icon='MESH_CYLINDER').kind = kind
-
-
 classes = (MBEZIER_OT_add_surface,)
 

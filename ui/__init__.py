@@ -1,8 +1,8 @@
-"""Panels, property groups and preferences."""
+"""Panels, property groups, preferences, menus and the viewport overlay."""
 
-from . import panels, preferences, properties
+from . import menus, overlay, panels, preferences, properties
 
-_parts = (properties, preferences, panels)
+_parts = (properties, preferences, panels, menus, overlay)
 
 
 def register():

@@ -2,7 +2,7 @@
 
 import bpy
 
-from ..operators import mesh_curves
+from ..operators import live
 
 
 class SidebarPanel:
@@ -54,7 +54,7 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         else:
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
-        if settings.kind == 'MESH' and mesh_curves.updating(obj):
+        if settings.kind == 'MESH' and live.updating(obj):
             layout.label(text="Updating…", icon='TIME')
         if settings.status:
             layout.label(text=settings.status, icon='ERROR')

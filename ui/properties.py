@@ -4,7 +4,7 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
-from ..operators import mesh_curves, surfaces
+from ..operators import live, mesh_curves, surfaces
 from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS
 
 
@@ -19,7 +19,7 @@ def _rebuilder(settings_name, rebuild_object):
     return update
 
 
-_rebuild = _rebuilder("manifold_bezier", mesh_curves.rebuild_later)
+_rebuild = _rebuilder("manifold_bezier", live.rebuild_later)
 
 
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):

@@ -82,12 +82,12 @@ def test_superseded_and_failed_work(worker):
 @pytest.fixture
 def in_worker(monkeypatch):
     """Live updates sent to the extension's worker thread, as outside background mode."""
-    mesh_curves = extension("mesh_curves")
-    monkeypatch.setattr(mesh_curves, "UPDATES_IN_WORKER", True)
-    yield mesh_curves
-    mesh_curves.WORKER.supersede()
-    mesh_curves.WORKER.wait(30)
-    mesh_curves.WORKER.finished()
+    live = extension("live")
+    monkeypatch.setattr(live, "UPDATES_IN_WORKER", True)
+    yield live
+    live.WORKER.supersede()
+    live.WORKER.wait(30)
+    live.WORKER.finished()
 
 
 def test_a_modifier_change_updates_the_curve_through_the_worker(torus, in_worker):
@@ -140,13 +140,13 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     """Moving vertices on the far side of the torus: the update sets the mesh up from the last
     one and finds every path of the curve kept (its control points are read back as stored), so
     the curve is the same bit for bit."""
-    mesh_curves = extension("mesh_curves")
-    mesh_curves._surfaces.clear()                          # only this curve's paths remembered
+    reading = extension("mesh_reading")
+    reading._surfaces.clear()                          # only this curve's paths remembered
     angles = np.array([0.2, 0.45, 0.7])                    # a short curve up the torus' outside
     picked = [{"name": f"p{i}", "co": (1.268 * np.cos(a), 1.268 * np.sin(a), 0.225)} for i, a in enumerate(angles)]
     curve = add_curve(samples=17, picked=picked)
     shape = curve_points(curve).copy()
-    before = next(reversed(mesh_curves._surfaces.values()))
+    before = next(reversed(reading._surfaces.values()))
     flat = np.empty(3 * len(torus.data.vertices))
     torus.data.vertices.foreach_get("co", flat)
     positions = flat.reshape(-1, 3)
@@ -158,7 +158,7 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     torus.data.vertices.foreach_set("co", positions.ravel())
     torus.data.update()
     bpy.context.view_layer.update()
-    after = next(reversed(mesh_curves._surfaces.values()))
+    after = next(reversed(reading._surfaces.values()))
     assert after is not before and after.topology is before.topology
     assert len(after._recent_paths) == len(before._recent_paths) > 0
     assert np.array_equal(curve_points(curve), shape) and curve.manifold_bezier.status == ""

@@ -15,9 +15,9 @@ from manifolds.mesh import MeshSurface, curves
 from scene_helpers import add_empties
 
 
-def mesh_curves():
-    """The extension's own module, as Blender loaded it."""
-    return sys.modules[f"{sandbox.MODULE}.operators.mesh_curves"]
+def extension(module):
+    """One of the extension's own modules (\"operators.live\"), as Blender loaded it."""
+    return sys.modules[f"{sandbox.MODULE}.{module}"]
 
 
 def evaluated_surface(obj):
@@ -324,7 +324,7 @@ def test_insert_and_delete_keep_the_chain_whole(torus):
 
 
 def test_draw_tool_logic_places_moves_and_deletes_points(torus):
-    session = mesh_curves().PickSession(torus, bpy.context.evaluated_depsgraph_get())
+    session = extension("operators.draw_tool").PickSession(torus, bpy.context.evaluated_depsgraph_get())
     down = Vector((0.0, 0.0, -1.0))
     assert session.press(Vector((1.0, 0.0, 2.0)), down) == 0
     assert np.abs(session.points[0] - (1.0, 0.0, 0.35)).max() < 0.02           # the top of the tube
@@ -350,7 +350,7 @@ def test_overlay_shows_the_active_curves_control_points(torus):
     obj = add_curve(samples=9)
     torus.location = (0.0, 2.0, 0.0)
     bpy.context.view_layer.update()
-    (line,) = mesh_curves().overlay_polylines(bpy.context)
+    (line,) = extension("ui.overlay").overlay_polylines(bpy.context)
     assert np.abs(line - (stored_positions(obj) + (0, 2, 0))).max() < 1e-6
 
 

@@ -23,10 +23,10 @@ def hooks():
             len(bpy.app.handlers.redo_post), len(bpy.app.handlers.load_pre))
 
 
-#: What the extension adds to each of `hooks()`: sphere and mesh curves in Add > Curve, surfaces in
-#: Add > Mesh, a curve through the selection in Vertex, the surfaces' and the mesh curves' handlers,
-#: and the worker thread's reset on undo, redo and file loading.
-OURS = (2, 1, 1, 2, 1, 1, 1)
+#: What the extension adds to each of `hooks()`: its curves in Add > Curve, surfaces in Add > Mesh, a
+#: curve through the selection in Vertex, the surfaces' and the mesh curves' handlers, and the
+#: worker thread's reset on undo, redo and file loading.
+OURS = (1, 1, 1, 2, 1, 1, 1)
 
 
 def test_disable_removes_everything_and_enable_restores_it(addon):

@@ -163,7 +163,7 @@ def test_rebuild_operator(scene):
 
 
 def test_operator_is_in_the_add_curve_menu_and_panels_are_registered(addon):
-    from bl_ext.user_default.manifold_bezier.operators import sphere_curves
-    assert sphere_curves.draw_add_menu in bpy.types.VIEW3D_MT_curve_add._dyn_ui_initialize()
+    from bl_ext.user_default.manifold_bezier.ui import menus
+    assert menus.draw_curve_add_menu in bpy.types.VIEW3D_MT_curve_add._dyn_ui_initialize()
     assert hasattr(bpy.types, "VIEW3D_PT_manifold_bezier")
     assert hasattr(bpy.types, "VIEW3D_PT_manifold_bezier_controls")

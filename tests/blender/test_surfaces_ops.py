@@ -96,7 +96,8 @@ def test_undo_redo_and_save_reload(scene, undo, tmp_path):
 
 def test_surfaces_are_in_the_add_mesh_menu(addon):
     from bl_ext.user_default.manifold_bezier.operators import surfaces as surface_ops
-    assert surface_ops.draw_add_menu in bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()
+    from bl_ext.user_default.manifold_bezier.ui import menus
+    assert menus.draw_mesh_add_menu in bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()
     assert surface_ops.follow_sources in bpy.app.handlers.depsgraph_update_post
 
 

@@ -1,0 +1,82 @@
+"""Edits of a curve's control points from the sidebar: insert, delete, rebuild."""
+
+import bpy
+from bpy.props import IntProperty
+
+from .. import manifolds
+from ..manifolds import splines
+from ..manifolds.mesh import curves
+from .curve_state import active_mesh_curve, as_kept, evaluate, keep_curve, stored_controls
+from .live import WORKER, rebuild_curve
+from .mesh_reading import surface_of
+
+
+class ControlEdit:
+    """An edit of the active mesh curve's control points (`changed(phi, surface points, settings)`
+    → new surface points), kept with the curve it makes; on errors a report, and the curve as it was."""
+    bl_options = {'REGISTER', 'UNDO'}
+
+    index: IntProperty(name="Index", default=0, min=0)
+
+    @classmethod
+    def poll(cls, context):
+        return active_mesh_curve(context) is not None
+
+    def execute(self, context):
+        obj = active_mesh_curve(context)
+        settings = obj.manifold_bezier
+        WORKER.supersede(obj.name_full)
+        try:
+            with WORKER.engine():
+                surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
+                controls = curves.bind(surface, *stored_controls(settings))
+                changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
+                changed = as_kept(surface, changed)
+                positions, _, _ = evaluate(surface, changed, settings)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        keep_curve(obj, surface, changed, positions)
+        return {'FINISHED'}
+
+
+class MBEZIER_OT_insert_control(ControlEdit, bpy.types.Operator):
+    """Insert control points after this one: in a chain, split its segment in two by de Casteljau
+    subdivision; in one curve, add the geodesic midpoint to the next point"""
+    bl_idname = "mbezier.insert_control"
+    bl_label = "Insert Control Point"
+
+    def changed(self, phi, controls, settings):
+        return splines.split_segment(phi, controls, settings.layout, settings.degree, self.index, settings.cyclic)
+
+
+class MBEZIER_OT_delete_control(ControlEdit, bpy.types.Operator):
+    """Delete this control point (in a chain, the segment's points after it, so the chain stays whole)"""
+    bl_idname = "mbezier.delete_control"
+    bl_label = "Delete Control Point"
+
+    def changed(self, phi, controls, settings):
+        return controls[splines.remove_points(len(controls), settings.layout, settings.degree, self.index,
+                                              settings.cyclic)]
+
+
+class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
+    """Re-evaluate the active Manifold Bézier curve from its stored settings"""
+    bl_idname = "mbezier.rebuild_curve"
+    bl_label = "Rebuild Curve"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind != 'NONE'
+
+    def execute(self, context):
+        error = rebuild_curve(context.active_object)
+        if error:
+            self.report({'ERROR'}, error)
+            return {'CANCELLED'}
+        return {'FINISHED'}
+
+
+classes = (MBEZIER_OT_insert_control, MBEZIER_OT_delete_control, MBEZIER_OT_rebuild_curve)
