@@ -16,10 +16,12 @@ def register():
     bpy.app.handlers.depsgraph_update_post.extend(HANDLERS)
     for event in RESETS:
         getattr(bpy.app.handlers, event).append(live.drop_updates)
+    bpy.app.handlers.load_post.append(live.after_load)
 
 
 def unregister():
     live.unregister()
+    bpy.app.handlers.load_post.remove(live.after_load)
     for event in RESETS:
         getattr(bpy.app.handlers, event).remove(live.drop_updates)
     for handler in HANDLERS:

@@ -167,3 +167,35 @@ def to_local(obj, points):
 def to_world(obj, points):
     matrix = np.array(obj.matrix_world)
     return np.asarray(points, dtype=np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def checked_values(settings, names):
+    """Check stored settings as the panel checks typed values (a value read from a file, or set
+    through the ID property, may be anything): a number outside its property's limits or not a
+    number, or an unknown choice, falls back to the property's default. Each fallback is written
+    back and said in `settings.note`; returns the notes."""
+    notes = []
+    for name in names:
+        prop = settings.bl_rna.properties[name]
+        value = getattr(settings, name)
+        if prop.type in {'INT', 'FLOAT'}:
+            bad = not np.isfinite(value) or not prop.hard_min <= value <= prop.hard_max
+            allowed = f"{prop.hard_min:g} to {prop.hard_max:g}"
+        elif prop.type == 'ENUM':
+            bad = value not in prop.enum_items.keys()
+            allowed = ", ".join(prop.enum_items.keys())
+        else:
+            continue
+        if bad:
+            building = settings.building
+            settings.building = True
+            try:
+                setattr(settings, name, prop.default)
+            finally:
+                settings.building = building
+            notes.append(f"{prop.name} was {value!r}, not one of {allowed}: reset to {prop.default!r}"
+                         if prop.type == 'ENUM' else
+                         f"{prop.name} was {value:g}, outside {allowed}: reset to {prop.default:g}")
+    if notes:
+        settings.note = "; ".join(notes)
+    return notes

@@ -6,9 +6,10 @@ from bpy.props import IntProperty
 from .. import manifolds
 from ..manifolds import splines
 from ..manifolds.mesh import curves
-from .curve_state import active_mesh_curve, as_kept, evaluate, keep_curve, stored_controls
-from .live import WORKER, rebuild_curve
-from .mesh_reading import surface_of
+from .curve_state import (active_mesh_curve, bind_controls, checked_options, evaluate, keep_curve, mesh_gone,
+                          stored_controls)
+from .live import WORKER, key, rebuild_curve
+from .mesh_reading import read_geometry, shape_for
 
 
 class ControlEdit:
@@ -25,18 +26,25 @@ class ControlEdit:
     def execute(self, context):
         obj = active_mesh_curve(context)
         settings = obj.manifold_bezier
-        WORKER.supersede(obj.name_full)
+        if mesh_gone(obj):
+            self.report({'ERROR'}, settings.status)
+            return {'CANCELLED'}
+        WORKER.supersede(key(obj))
         try:
+            options = checked_options(settings)
+            geometry = read_geometry(settings.mesh, context.evaluated_depsgraph_get())
             with WORKER.engine():
-                surface = surface_of(settings.mesh, context.evaluated_depsgraph_get())
-                controls = curves.bind(surface, *stored_controls(settings))
-                changed = self.changed(curves.geodesic_function(surface, settings.geodesic), controls, settings)
-                changed = as_kept(surface, changed)
-                positions, _, _ = evaluate(surface, changed, settings)
+                shape = shape_for(geometry)
+                controls = bind_controls(shape, stored_controls(settings))
+                phi = curves.geodesic_function(shape.surface, options.geodesic)
+                changed = shape.kept(self.changed(phi, controls, options))
+                positions, _, _ = evaluate(shape.surface, changed, options)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        keep_curve(obj, surface, changed, positions)
+        if not keep_curve(obj, shape, changed, positions):
+            self.report({'ERROR'}, settings.status)
+            return {'CANCELLED'}
         return {'FINISHED'}
 
 
@@ -61,7 +69,7 @@ class MBEZIER_OT_delete_control(ControlEdit, bpy.types.Operator):
 
 
 class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
-    """Re-evaluate the active Manifold Bézier curve from its stored settings"""
+    """Re-evaluate the active Manifold Bézier curve from its stored settings (changes made to its points by hand are dropped)"""
     bl_idname = "mbezier.rebuild_curve"
     bl_label = "Rebuild Curve"
     bl_options = {'REGISTER', 'UNDO'}
@@ -72,7 +80,7 @@ class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
         return obj is not None and obj.type == 'CURVE' and obj.manifold_bezier.kind != 'NONE'
 
     def execute(self, context):
-        error = rebuild_curve(context.active_object)
+        error = rebuild_curve(context.active_object, force=True)
         if error:
             self.report({'ERROR'}, error)
             return {'CANCELLED'}

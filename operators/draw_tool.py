@@ -7,31 +7,42 @@ import numpy as np
 from .. import manifolds
 from .blender_io import to_world
 from .live import WORKER
-from .mesh_reading import surface_of
+from .mesh_reading import read_geometry, shape_for
 
 
-class PickSession:
-    """The state and logic of the draw tool, apart from events: control points placed on a mesh
-    by rays (world space), moved and deleted. Tested directly, since background Blender sends no
-    events."""
+class SurfacePicker:
+    """Rays from the viewport onto a mesh's surface as it stands in the world (its Shape)."""
 
     def __init__(self, mesh_obj, depsgraph):
         self.obj, self.depsgraph = mesh_obj, depsgraph
+        geometry = read_geometry(mesh_obj, depsgraph)
         with WORKER.engine():
-            self.surface = surface_of(mesh_obj, depsgraph)
-        self.points = []                                 # local positions on the surface
-        self.grab_radius = 0.02 * self.surface.scale
+            self.shape = shape_for(geometry)
+        self.grab_radius = 0.02 * self.shape.surface.scale          # world units
 
     def hit(self, origin, direction):
-        """The local surface position where a world ray first meets the mesh, or None."""
+        """The surface point (4,) where a world ray first meets the mesh, or None."""
         inverse = self.obj.matrix_world.inverted()
         local_origin = inverse @ origin
         local_direction = (inverse.to_3x3() @ direction).normalized()
         found, location, _, _ = self.obj.ray_cast(local_origin, local_direction, depsgraph=self.depsgraph)
         if not found:
             return None
-        point, _ = self.surface.closest_points(np.array([location[:]]))
-        return self.surface.positions(point)[0]
+        return self.shape.nearest(np.array([location[:]]))[0]
+
+    def position(self, point):
+        """The world-shape position (3,) of a surface point."""
+        return self.shape.surface.positions(point)
+
+
+class PickSession(SurfacePicker):
+    """The state and logic of the draw tool, apart from events: control points placed on a mesh
+    by rays (world space), moved and deleted. Tested directly, since background Blender sends no
+    events."""
+
+    def __init__(self, mesh_obj, depsgraph):
+        super().__init__(mesh_obj, depsgraph)
+        self.points = []                                 # positions on the surface, in its world shape
 
     def near(self, position):
         """The index of the control point within grab reach of a position, or −1."""
@@ -44,9 +55,10 @@ class PickSession:
     def press(self, origin, direction):
         """Grab the control point under the ray, or add one where it meets the surface; returns
         its index, or −1 when the ray misses the mesh."""
-        position = self.hit(origin, direction)
-        if position is None:
+        point = self.hit(origin, direction)
+        if point is None:
             return -1
+        position = self.position(point)
         index = self.near(position)
         if index < 0:
             self.points.append(position)
@@ -54,16 +66,20 @@ class PickSession:
         return index
 
     def drag(self, index, origin, direction):
-        position = self.hit(origin, direction)
-        if position is not None and 0 <= index < len(self.points):
-            self.points[index] = position
+        point = self.hit(origin, direction)
+        if point is not None and 0 <= index < len(self.points):
+            self.points[index] = self.position(point)
 
     def delete(self, index=-1):
         if self.points:
             del self.points[index]
 
+    def local_points(self):
+        """The placed points in the mesh's local space (k, 3), as mbezier.add_mesh_curve takes them."""
+        return self.shape.geometry.to_local(np.array(self.points).reshape(-1, 3))
+
     def world_points(self):
-        return to_world(self.obj, np.array(self.points).reshape(-1, 3))
+        return to_world(self.obj, self.local_points())
 
 
 _sessions = []         # running draw tools, for the overlay
@@ -137,7 +153,7 @@ class MBEZIER_OT_draw_on_mesh(bpy.types.Operator):
         context.workspace.status_text_set(None)
         if not confirm:
             return {'CANCELLED'}
-        picked = [{"name": f"p{i}", "co": tuple(p)} for i, p in enumerate(self.session.points)]
+        picked = [{"name": f"p{i}", "co": tuple(p)} for i, p in enumerate(self.session.local_points())]
         bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True, picked=picked)
         return {'FINISHED'}
 

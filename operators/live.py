@@ -1,24 +1,30 @@
-"""The live-update path of curves on meshes, in one place: a change (a sculpt stroke, an edit, a
-modifier, a panel edit) marks the curves it affects (`follow_meshes`, a depsgraph handler, and the
-settings' update callbacks), which rebuild once the changes pause, in the worker thread
-(`rebuild_later` → `curve_job` → `apply_finished`) or at once (`rebuild`)."""
+"""The live-update path of curves on meshes, in one place.
+
+A change marks the curves it affects: a mesh's geometry or stretch changing (`follow_meshes`, a
+depsgraph handler), or a curve's own settings (their update callbacks call `rebuild_later`).
+Marked curves rebuild once the changes pause (`flush`): their mesh is read once, and a curve
+whose mesh is the geometry it was built from is left as it is. A rebuild runs in the worker
+thread (`rebuild_later` → `curve_job` → `apply_finished`), or at once (`rebuild`) for operators
+and in background mode. Work is keyed by the curve object's session_uid, which survives renames
+and is never reused, and the newest request for a curve is the only one whose result is kept.
+The same handler tidies after Blender's own operators: a converted curve is no longer live, a
+deleted or joined mesh is let go of, and linked duplicates get their own curve data."""
 
 import time
-from types import SimpleNamespace
 
 import bpy
 from bpy.app.handlers import persistent
 
 from .. import manifolds
-from ..manifolds.mesh import curves
 from . import sphere_curves, surfaces, worker
-from .curve_state import CURVE_OPTIONS, evaluate, keep_curve, mesh_gone, stored_controls
-from .mesh_reading import read_mesh, surface_for, surface_of
+from .curve_state import (bind_controls, checked_options, evaluate, is_live, keep_curve, mesh_gone,
+                          stored_controls)
+from .mesh_reading import read_geometry, shape_for, stretch_changed
 
 #: Seconds without further changes to a mesh before the curves on it rebuild (while sculpting,
 #: once the stroke pauses rather than at every dab).
 UPDATE_DELAY = 0.3
-_pending = {}          # curve object name → when its mesh last changed
+_pending = {}          # curve object's session_uid → when its mesh last changed
 
 #: The engine's thread for live updates: a sculpt stroke or a panel edit starts one, and the
 #: viewport stays responsive while it runs.
@@ -30,35 +36,49 @@ POLL_INTERVAL = 0.05
 UPDATES_IN_WORKER = None
 
 
-def rebuild(obj, depsgraph=None):
-    """Re-evaluate a curve on a mesh from the settings and control points stored on it, rebinding
-    the controls to the mesh as it is now, at once. Returns an error text (kept in
-    settings.status) or ""; on failure the last good curve stays."""
+def key(obj):
+    """The identity live work on a curve is kept under."""
+    return obj.session_uid
+
+
+def _failed(obj, error):
+    """An update that cannot be made: the newest state of the curve, so pending work is dropped."""
+    WORKER.supersede(key(obj))
+    obj.manifold_bezier.status = str(error)
+    return obj.manifold_bezier.status
+
+
+def rebuild(obj, depsgraph=None, geometry=None, force=False):
+    """Re-evaluate a curve on a mesh from the settings and control points stored on it, at once
+    (on `geometry` when it was read already). `force` drops changes made to its points by hand.
+    Returns an error text (kept in settings.status) or ""; on failure the last good curve stays."""
     settings = obj.manifold_bezier
-    mesh_obj = settings.mesh
-    if mesh_gone(settings):
-        return settings.status
-    WORKER.supersede(obj.name_full)
+    if mesh_gone(obj):
+        return _failed(obj, settings.status)
+    WORKER.supersede(key(obj))
     window_manager = bpy.context.window_manager
     window_manager.progress_begin(0, 2)
     try:
+        options = checked_options(settings)
+        if geometry is None:
+            geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
         with WORKER.engine():
-            surface = surface_of(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())
+            shape = shape_for(geometry)
             window_manager.progress_update(1)
-            controls = curves.bind(surface, *stored_controls(settings))
-            positions, _, _ = evaluate(surface, controls, settings)
+            controls = bind_controls(shape, stored_controls(settings))
+            positions, _, _ = evaluate(shape.surface, controls, options)
     except manifolds.ManifoldError as error:
-        settings.status = str(error)
-        return settings.status
+        return _failed(obj, error)
     finally:
         window_manager.progress_end()
-    keep_curve(obj, surface, controls, positions)
-    return ""
+    return "" if keep_curve(obj, shape, controls, positions, force) else settings.status
 
 
-def rebuild_curve(obj):
+def rebuild_curve(obj, force=False):
     """Rebuild a Manifold Bézier curve of any kind from its stored settings, at once."""
-    return (rebuild if obj.manifold_bezier.kind == 'MESH' else sphere_curves.rebuild)(obj)
+    if obj.manifold_bezier.kind == 'MESH':
+        return rebuild(obj, force=force)
+    return sphere_curves.rebuild(obj)
 
 
 def _in_worker(asynchronous):
@@ -67,7 +87,7 @@ def _in_worker(asynchronous):
     return not bpy.app.background if UPDATES_IN_WORKER is None else UPDATES_IN_WORKER
 
 
-def rebuild_later(obj, depsgraph=None, asynchronous=None):
+def rebuild_later(obj, depsgraph=None, asynchronous=None, geometry=None):
     """Rebuild a curve after a change: a curve on a mesh in the worker thread (the result applied
     by `apply_finished` on the main thread), unless in background mode, where no timers run to
     apply it and the rebuild is done at once; other curves are fast and rebuilt at once."""
@@ -75,42 +95,43 @@ def rebuild_later(obj, depsgraph=None, asynchronous=None):
     if settings.kind != 'MESH':
         return sphere_curves.rebuild(obj)
     if not _in_worker(asynchronous):
-        return rebuild(obj, depsgraph)
-    mesh_obj = settings.mesh
-    if mesh_gone(settings):
-        return settings.status
+        return rebuild(obj, depsgraph, geometry)
+    if mesh_gone(obj):
+        return _failed(obj, settings.status)
     try:
-        geometry = read_mesh(mesh_obj, depsgraph or bpy.context.evaluated_depsgraph_get())
+        options = checked_options(settings)
+        if geometry is None:
+            geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
     except manifolds.ManifoldError as error:
-        settings.status = str(error)
-        return settings.status
-    WORKER.submit(obj.name_full, curve_job(geometry, mesh_obj.name, stored_controls(settings),
-                                          SimpleNamespace(**{name: getattr(settings, name) for name in CURVE_OPTIONS})))
+        return _failed(obj, error)
+    WORKER.submit(key(obj), curve_job(geometry, stored_controls(settings), options))
     if not bpy.app.timers.is_registered(apply_finished):
         bpy.app.timers.register(apply_finished, first_interval=POLL_INTERVAL)
     return ""
 
 
-def curve_job(geometry, mesh_name, stored, options):
+def curve_job(geometry, stored, options):
     """The engine work of one curve update, for the worker thread: no bpy in here."""
     def work(should_stop):
-        surface = surface_for(*geometry, mesh_name)
-        surface.should_stop = should_stop
+        shape = shape_for(geometry)
+        shape.surface.should_stop = should_stop
         try:
-            controls = curves.bind(surface, *stored)
-            positions, _, _ = evaluate(surface, controls, options)
+            controls = bind_controls(shape, stored)
+            positions, _, _ = evaluate(shape.surface, controls, options)
         finally:
-            surface.should_stop = None
-        return surface, controls, positions
+            shape.surface.should_stop = None
+        return shape, controls, positions
     return work
 
 
 def apply_finished():
     """Keep the curves the worker finished (a timer on the main thread); look again while it is
-    busy. A curve renamed, removed or changed again meanwhile is left to its newer update."""
-    for name, result in WORKER.finished():
-        obj = bpy.data.objects.get(name)
-        if obj is None or obj.type != 'CURVE' or obj.manifold_bezier.kind != 'MESH':
+    busy. A curve removed, or no longer a live curve, is left alone."""
+    finished = WORKER.finished()
+    objects = {key(obj): obj for obj in bpy.data.objects} if finished else {}
+    for uid, result in finished:
+        obj = objects.get(uid)
+        if not is_live(obj) or mesh_gone(obj):
             continue
         if isinstance(result, manifolds.ManifoldError):
             obj.manifold_bezier.status = str(result)
@@ -128,7 +149,7 @@ def apply_finished():
 
 def updating(obj):
     """Whether an update of this curve is under way in the worker thread."""
-    return WORKER.pending(obj.name_full)
+    return WORKER.pending(key(obj))
 
 
 @persistent
@@ -139,20 +160,63 @@ def drop_updates(*_):
 
 
 @persistent
+def after_load(*_):
+    """A file saved in the middle of an update (its settings being filled in) would keep those
+    objects from ever updating: they are live again, and say so."""
+    for obj in bpy.data.objects:
+        for settings in (obj.manifold_bezier, obj.manifold_bezier_surface):
+            if settings.building:
+                settings.building = False
+                settings.note = "the file was saved in the middle of an update; it updates again"
+
+
+def tidy(scene):
+    """After Blender's own operators (Convert, Delete, Join, Duplicate Linked): an object that is
+    no longer a curve is no longer live; a curve whose mesh is gone lets go of it; a Curve
+    datablock shared by live curves is copied for each but the first, so each keeps its own."""
+    sharing = {}
+    for obj in scene.objects:
+        settings = getattr(obj, "manifold_bezier", None)
+        if settings is None or settings.kind == 'NONE':
+            continue
+        if obj.type != 'CURVE':
+            with sphere_curves.updates_suspended(settings):
+                settings.kind = 'NONE'
+            settings.status = ""
+            continue
+        if settings.kind == 'MESH':
+            mesh_gone(obj)
+        sharing.setdefault(obj.data, []).append(obj)
+    for data, users in sharing.items():
+        for obj in sorted(users, key=key)[1:]:
+            obj.data = data.copy()
+
+
+@persistent
 def follow_meshes(scene, depsgraph):
-    """Mark the curves on meshes whose geometry changed (a depsgraph_update_post handler) and
-    rebuild them once the changes pause; at once in background mode, where no timers run."""
-    changed = {update.id.original for update in depsgraph.updates
-               if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh)) and update.is_updated_geometry}
-    if not changed:
+    """Mark the curves on meshes whose geometry or stretch changed (a depsgraph_update_post
+    handler), and those with a status whose own curve changed (a curve leaving Edit Mode); rebuild
+    them once the changes pause; at once in background mode, where no timers run."""
+    if depsgraph.id_type_updated('SCENE') or depsgraph.id_type_updated('COLLECTION'):
+        tidy(scene)
+    reshaped = {update.id.original for update in depsgraph.updates
+                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh, bpy.types.Curve))
+                and update.is_updated_geometry}
+    moved = {update.id.original for update in depsgraph.updates
+             if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
+    if not reshaped and not moved:
         return
     now = time.monotonic()
     for obj in scene.objects:
-        settings = getattr(obj, "manifold_bezier", None)
-        if settings is None or settings.kind != 'MESH' or settings.building or settings.mesh is None:
+        if not is_live(obj):
             continue
-        if settings.mesh in changed or settings.mesh.data in changed:
-            _pending[obj.name_full] = now
+        settings = obj.manifold_bezier
+        mesh_obj = settings.mesh
+        if settings.building or mesh_obj is None:
+            continue
+        if (mesh_obj in reshaped or mesh_obj.data in reshaped or (mesh_obj in moved and stretch_changed(mesh_obj))
+                or (settings.status and (obj in reshaped or obj.data in reshaped))):
+            _pending[key(obj)] = now
     if not _pending:
         return
     if bpy.app.background:
@@ -170,22 +234,38 @@ def _flush_when_quiet():
 
 
 def flush(depsgraph=None, asynchronous=None):
-    """Rebuild every curve whose mesh changed since the last flush (in the worker thread outside
-    background mode)."""
+    """Rebuild the curves marked since the last flush whose inputs changed, reading each mesh
+    once (in the worker thread outside background mode). Curves on a mesh in Edit Mode wait:
+    leaving Edit Mode marks them again."""
     asynchronous = _in_worker(asynchronous)
-    names = list(_pending)
+    marked = set(_pending)
     _pending.clear()
-    for name in names:
-        obj = bpy.data.objects.get(name)
-        if obj is None or obj.manifold_bezier.kind != 'MESH':
+    by_mesh = {}
+    for obj in bpy.data.objects:
+        if key(obj) in marked and is_live(obj) and not mesh_gone(obj):
+            by_mesh.setdefault(obj.manifold_bezier.mesh, []).append(obj)
+    depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
+    for mesh_obj, objects in by_mesh.items():
+        if mesh_obj.mode == 'EDIT':
             continue
-        if asynchronous:
-            rebuild_later(obj, depsgraph, asynchronous=True)
-        elif not rebuild(obj, depsgraph):
-            surfaces.rebuild_along(obj, bpy.data.objects)
+        try:
+            geometry = read_geometry(mesh_obj, depsgraph)
+        except manifolds.ManifoldError as error:
+            for obj in objects:
+                _failed(obj, error)
+            continue
+        for obj in objects:
+            settings = obj.manifold_bezier
+            if settings.built_from == geometry.fingerprint and not settings.status:
+                continue                          # built on this very geometry already
+            if asynchronous:
+                rebuild_later(obj, depsgraph, asynchronous=True, geometry=geometry)
+            elif not rebuild(obj, depsgraph, geometry):
+                surfaces.rebuild_along(obj, bpy.data.objects)
 
 
 def unregister():
     WORKER.close()
-    if bpy.app.timers.is_registered(apply_finished):
-        bpy.app.timers.unregister(apply_finished)
+    for timer in (apply_finished, _flush_when_quiet):
+        if bpy.app.timers.is_registered(timer):
+            bpy.app.timers.unregister(timer)

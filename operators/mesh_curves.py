@@ -6,11 +6,10 @@ import bpy
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty
 
 from .. import manifolds
-from ..manifolds.mesh import curves
 from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, to_local
-from .curve_state import CURVE_OPTIONS, as_kept, evaluate, keep_curve
+from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
 from .live import WORKER
-from .mesh_reading import selected_vertices_in_order, surface_of
+from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
 GEODESIC_ITEMS = (
@@ -67,32 +66,51 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
     def poll(cls, context):
         return context.active_object is not None and context.active_object.type == 'MESH'
 
-    def _positions(self, context, mesh_obj):
-        """Control positions in the mesh's local space, and where they came from."""
+    def _sources(self, context, mesh_obj):
+        """Where the control points come from: (vertex indices of the mesh or None, positions in
+        its local space (k, 3), what they are)."""
         if len(self.picked):
-            return read_vectors(self.picked), f"{len(self.picked)} picked points"
+            return None, read_vectors(self.picked), f"{len(self.picked)} picked points"
         if mesh_obj.mode == 'EDIT':
-            return selected_vertices_in_order(mesh_obj), "the selected vertices"
+            return (*selected_vertices_in_order(mesh_obj), "the selected vertices")
         empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
         if len(empties) >= 2:
-            return to_local(mesh_obj, object_locations(empties)), f"{len(empties)} empties"
+            return None, to_local(mesh_obj, object_locations(empties)), f"{len(empties)} empties"
         raise manifolds.ManifoldError("no control points: select vertices one by one in Edit Mode, or two or "
                                       "more empties, or use Draw Curve on Mesh")
+
+    @staticmethod
+    def _controls(shape, indices, positions):
+        """Surface points of the control points, and a note when picked vertices could only be
+        bound to the nearest surface point. A picked vertex is the point Blender shows for it: its
+        own vertex of the evaluated mesh, where the modifiers keep the mesh's vertex numbers."""
+        renumbered = shape.geometry.renumbered_by
+        if indices is None:
+            return shape.kept(shape.nearest(positions)), ""
+        if renumbered is not None:
+            return shape.kept(shape.nearest(positions)), (
+                f"the picked vertices are bound to the nearest points of the surface: the {renumbered} modifier "
+                "renumbers the mesh's vertices, so Blender cannot tell which point of the surface each one is")
+        return shape.kept(shape.surface.at_vertices(indices, "picked vertices")), ""
 
     def execute(self, context):
         self.apply_preferences(context)
         mesh_obj = context.active_object
+        was_editing = mesh_obj.mode == 'EDIT'
         try:
-            positions, source = self._positions(context, mesh_obj)
+            indices, positions, source = self._sources(context, mesh_obj)
+            if was_editing:
+                bpy.ops.object.mode_set(mode='OBJECT')   # the surface with every modifier, as the artist sees it
+            geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
             with WORKER.engine():
-                surface = surface_of(mesh_obj, context.evaluated_depsgraph_get())
-                controls = as_kept(surface, curves.bind(surface, positions))
-                points, _, _ = evaluate(surface, controls, self)
+                shape = shape_for(geometry)
+                controls, note = self._controls(shape, indices, positions)
+                points, _, _ = evaluate(shape.surface, controls, self)
         except manifolds.ManifoldError as error:
+            if was_editing and mesh_obj.mode != 'EDIT':
+                bpy.ops.object.mode_set(mode='EDIT')     # as it was
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        if mesh_obj.mode == 'EDIT':
-            bpy.ops.object.mode_set(mode='OBJECT')       # to make the new curve the active object
         obj = new_curve_object(context, f"{mesh_obj.name} Curve", self.bevel_depth)
         settings = obj.manifold_bezier
         with updates_suspended(settings):
@@ -100,7 +118,8 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
             settings.mesh = mesh_obj
             for name in CURVE_OPTIONS:
                 setattr(settings, name, getattr(self, name))
-        keep_curve(obj, surface, controls, points)
+            settings.note = note
+        keep_curve(obj, shape, controls, points)
         self.report({'INFO'}, f"Curve of {len(points)} points on {mesh_obj.name} from {source}")
         return {'FINISHED'}
 

@@ -1,5 +1,7 @@
 """The sidebar tab of the 3D viewport."""
 
+import textwrap
+
 import bpy
 
 from ..operators import live
@@ -9,6 +11,14 @@ class SidebarPanel:
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Manifold Bézier"
+
+
+def paragraph(layout, context, text, icon):
+    """A long message as lines that fit the sidebar (a label would cut it off)."""
+    width = max(20, int((context.region.width if context.region else 300) / 7))
+    column = layout.column(align=True)
+    for i, line in enumerate(textwrap.wrap(text, width)):
+        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
 
 
 def managed(context, object_type, settings_name):
@@ -57,7 +67,9 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         if settings.kind == 'MESH' and live.updating(obj):
             layout.label(text="Updating…", icon='TIME')
         if settings.status:
-            layout.label(text=settings.status, icon='ERROR')
+            paragraph(layout, context, settings.status, 'ERROR')
+        if settings.note:
+            paragraph(layout, context, settings.note, 'INFO')
 
 
 class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
@@ -109,7 +121,9 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
         followed = sum(c.source is not None for c in settings.controls)
         layout.label(text=f"{len(settings.controls)} control points, {followed} following empties")
         if settings.status:
-            layout.label(text=settings.status, icon='ERROR')
+            paragraph(layout, context, settings.status, 'ERROR')
+        if settings.note:
+            paragraph(layout, context, settings.note, 'INFO')
 
 
 classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface)

@@ -10,11 +10,13 @@ from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS
 
 def _rebuilder(settings_name, rebuild_object):
     """A property update callback that rebuilds the owning object from its settings, unless it
-    is not a Manifold Bézier object or its settings are being filled in."""
+    is not a Manifold Bézier object or its settings are being filled in. A change of settings
+    ends the note of the last one."""
     def update(self, context):
         obj = self.id_data
         settings = getattr(obj, settings_name)
         if settings.kind != 'NONE' and not settings.building:
+            settings.note = ""
             rebuild_object(obj)
     return update
 
@@ -22,13 +24,21 @@ def _rebuilder(settings_name, rebuild_object):
 _rebuild = _rebuilder("manifold_bezier", live.rebuild_later)
 
 
+def _moved(self, context):
+    """A control point's position typed in the panel: it binds to the surface point nearest it."""
+    if not self.id_data.manifold_bezier.building:
+        self.moved = True
+    _rebuild(self, context)
+
+
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
-    co: FloatVectorProperty(name="Point", size=3, subtype='XYZ', update=_rebuild,
+    co: FloatVectorProperty(name="Point", size=3, subtype='XYZ', update=_moved,
                             description="On a sphere curve, the direction (normalised onto the sphere); on a "
-                                        "mesh, the position in the mesh's space (moved onto its surface)")
-    # where a control point on a mesh is bound: a triangle of the evaluated mesh and barycentrics
+                                        "mesh, the position in the mesh's own space (moved onto its surface)")
+    # where a control point on a mesh is bound: a loop triangle of the evaluated mesh, barycentrics
     triangle: IntProperty(default=-1, options={'HIDDEN'})
     barycentric: FloatVectorProperty(size=3, options={'HIDDEN'})
+    moved: BoolProperty(options={'HIDDEN'}, description="Moved in the panel since it was bound")
 
 
 class MBEZIER_PG_curve(bpy.types.PropertyGroup):
@@ -53,6 +63,13 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE', update=_rebuild)
     controls: CollectionProperty(type=MBEZIER_PG_control_point)
     status: StringProperty(name="Status", description="Why the last update failed (empty when it worked)")
+    note: StringProperty(name="Note", description="Something to know about the curve, such as a value from a "
+                                                  "file that was reset")
+    # what the curve was last built from: the mesh connectivity its points are bound on, the
+    # geometry's fingerprint, and a digest of the splines it wrote (to tell edits by hand)
+    bound_to: StringProperty(options={'HIDDEN'})
+    built_from: StringProperty(options={'HIDDEN'})
+    written: StringProperty(options={'HIDDEN'})
     building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
 
 
@@ -86,6 +103,8 @@ class MBEZIER_PG_surface(bpy.types.PropertyGroup):
     developability: FloatProperty(name="Developability",
                                   description="Largest |det(m′, v, v′)| along the surface: 0 when developable")
     status: StringProperty(name="Status", description="Why the last update failed (empty when it worked)")
+    note: StringProperty(name="Note", description="Something to know about the surface, such as a value from a "
+                                                  "file that was reset")
     building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
 
 

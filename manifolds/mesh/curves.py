@@ -13,11 +13,70 @@ GEODESICS = ("SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
 
 def fingerprint(vertices, triangles):
     """A short digest of a mesh's positions and triangles: equal digests, equal surfaces."""
+    return fingerprints(vertices, triangles)[0]
+
+
+def fingerprints(vertices, triangles):
+    """Short digests of a mesh: (of its positions and triangles: equal digests, equal surfaces; of
+    its vertex count and triangles alone: equal digests, equal connectivity)."""
+    triangles = np.ascontiguousarray(triangles, dtype=np.int64)
     digest = hashlib.blake2b(digest_size=16)
-    for array in (np.ascontiguousarray(vertices, dtype=np.float64), np.ascontiguousarray(triangles, dtype=np.int64)):
-        digest.update(str(array.shape).encode())
-        digest.update(array)         # its buffer: a copy would hold the interpreter lock meanwhile
-    return digest.hexdigest()
+    digest.update(f"{len(vertices)} {triangles.shape}".encode())
+    digest.update(triangles)         # its buffer: a copy would hold the interpreter lock meanwhile
+    connectivity = digest.hexdigest()
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    digest.update(str(vertices.shape).encode())
+    digest.update(vertices)
+    return digest.hexdigest(), connectivity
+
+
+def placement(matrix):
+    """An affine map (4, 4) as (rotation Q (3, 3), stretch S (3, 3), translation t (3,)) with
+    x ↦ Q S x + t: S symmetric positive definite, Q orthogonal (a reflection when the map reverses
+    orientation), the polar decomposition. A mesh under S is congruent to the mesh under the whole
+    map (Q and t are an isometry), so its geodesics are the world's, moved by Q and t."""
+    matrix = np.asarray(matrix, dtype=np.float64)
+    linear = matrix[:3, :3]
+    u, sigma, vt = np.linalg.svd(linear)
+    if sigma.min() <= 1e-12 * max(sigma.max(), 1e-300):
+        raise ManifoldError(f"object matrix: flattened (scale {sigma.min():.3g} along one axis); "
+                            "give the object a non-zero scale on every axis")
+    rotation = u @ vt
+    stretch = (vt.T * sigma) @ vt
+    return rotation, 0.5 * (stretch + stretch.T), matrix[:3, 3].copy()
+
+
+def kept_triangles(surface, triangles):
+    """Which of the input triangles (T, 3) the surface kept, in its order: (indices into the input
+    of each surface triangle (T',), surface triangle of each input one or −1 (T,)). The surface
+    drops the triangles that welding collapses; other checks it makes are checked here too."""
+    triangles = np.asarray(triangles, dtype=np.int64)
+    welded = surface.input_vertex[triangles]
+    collapsed = (welded[:, 0] == welded[:, 1]) | (welded[:, 1] == welded[:, 2]) | (welded[:, 2] == welded[:, 0])
+    kept = np.flatnonzero(~collapsed)
+    if len(kept) != len(surface.triangles) or not np.array_equal(welded[kept], surface.triangles):
+        raise ManifoldError("mesh: the surface's triangles are not the input's less the collapsed ones")
+    numbering = np.full(len(triangles), -1, dtype=np.int64)
+    numbering[kept] = np.arange(len(kept))
+    return kept, numbering
+
+
+def pinned_points(numbering, triangles, barycentric):
+    """Surface points (k, 4) for control points stored as (input triangle (k,), barycentric
+    coordinates (k, 3)), NaN rows where the triangle is not one the surface kept or the
+    coordinates are not barycentric. Coordinates stored in single precision are rescaled to sum
+    to 1 where they are off by more than rounding, so that kept points stay bit for bit."""
+    triangles = np.asarray(triangles, dtype=np.int64)
+    barycentric = np.asarray(barycentric, dtype=np.float64).reshape(-1, 3)
+    inside = (triangles >= 0) & (triangles < len(numbering))
+    surface_triangle = np.where(inside, numbering[np.clip(triangles, 0, max(len(numbering) - 1, 0))], -1)
+    total = barycentric.sum(axis=1)
+    usable = (surface_triangle >= 0) & np.all(np.isfinite(barycentric), axis=1)
+    usable &= (np.abs(total - 1.0) < 1e-6) & (barycentric.min(axis=1) >= 0)
+    scale = np.where(usable & (np.abs(total - 1.0) > 1e-15), total, 1.0)
+    points = np.concatenate([surface_triangle[:, None].astype(np.float64), barycentric / scale[:, None]], axis=1)
+    points[~usable] = np.nan
+    return points
 
 
 def geodesic_function(surface, geodesic):

@@ -146,7 +146,7 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     picked = [{"name": f"p{i}", "co": (1.268 * np.cos(a), 1.268 * np.sin(a), 0.225)} for i, a in enumerate(angles)]
     curve = add_curve(samples=17, picked=picked)
     shape = curve_points(curve).copy()
-    before = next(reversed(reading._surfaces.values()))
+    before = next(reversed(reading._surfaces.values())).surface
     flat = np.empty(3 * len(torus.data.vertices))
     torus.data.vertices.foreach_get("co", flat)
     positions = flat.reshape(-1, 3)
@@ -158,7 +158,7 @@ def test_an_edit_away_from_the_curve_reuses_its_paths(torus):
     torus.data.vertices.foreach_set("co", positions.ravel())
     torus.data.update()
     bpy.context.view_layer.update()
-    after = next(reversed(reading._surfaces.values()))
+    after = next(reversed(reading._surfaces.values())).surface
     assert after is not before and after.topology is before.topology
     assert len(after._recent_paths) == len(before._recent_paths) > 0
     assert np.array_equal(curve_points(curve), shape) and curve.manifold_bezier.status == ""

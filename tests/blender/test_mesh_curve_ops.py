@@ -120,11 +120,14 @@ def test_curve_through_vertices_selected_in_order(suzanne):
     assert bpy.context.object.mode == 'OBJECT' and bpy.context.active_object == obj
     settings = obj.manifold_bezier
     assert settings.kind == 'MESH' and settings.mesh == suzanne and obj.parent == suzanne
-    # the picked vertices bind to the nearest points of the evaluated (subdivided) surface
-    corners = np.array([suzanne.data.vertices[i].co[:] for i in picked])
+    # each picked vertex is its own vertex of the evaluated (subdivided) surface, where Blender
+    # shows it, not the surface point nearest the cage vertex (0.01 to 0.1 away)
     surface = evaluated_surface(suzanne)
-    controls = curves.bind(surface, corners)
-    assert np.abs(stored_positions(obj) - surface.positions(controls)).max() < 1e-5
+    controls = surface.at_vertices(np.array(picked))
+    assert np.abs(stored_positions(obj) - surface.positions(controls)).max() < 1e-6
+    corners = np.array([suzanne.data.vertices[i].co[:] for i in picked])
+    assert np.linalg.norm(stored_positions(obj) - corners, axis=1).min() > 1e-3
+    assert settings.note == ""
     # the same curve from an independent reading of the mesh and the engine
     expected, _, _ = curves.evaluate_curve(surface, controls, samples=33)
     assert np.abs(curve_points(obj) - expected).max() < 1e-5

@@ -15,18 +15,18 @@ def registered(classes):
 
 def hooks():
     """How many draw functions the two Add menus and the Edit Mode Vertex menu have, and
-    depsgraph, undo, redo and load handlers."""
+    depsgraph, undo, redo, load_pre and load_post handlers."""
     return (len(bpy.types.VIEW3D_MT_curve_add._dyn_ui_initialize()),
             len(bpy.types.VIEW3D_MT_mesh_add._dyn_ui_initialize()),
             len(bpy.types.VIEW3D_MT_edit_mesh_vertices._dyn_ui_initialize()),
             len(bpy.app.handlers.depsgraph_update_post), len(bpy.app.handlers.undo_post),
-            len(bpy.app.handlers.redo_post), len(bpy.app.handlers.load_pre))
+            len(bpy.app.handlers.redo_post), len(bpy.app.handlers.load_pre), len(bpy.app.handlers.load_post))
 
 
 #: What the extension adds to each of `hooks()`: its curves in Add > Curve, surfaces in Add > Mesh, a
 #: curve through the selection in Vertex, the surfaces' and the mesh curves' handlers, and the
-#: worker thread's reset on undo, redo and file loading.
-OURS = (1, 1, 1, 2, 1, 1, 1)
+#: worker thread's reset on undo, redo and file loading, and the check of a loaded file.
+OURS = (1, 1, 1, 2, 1, 1, 1, 1)
 
 
 def test_disable_removes_everything_and_enable_restores_it(addon):
