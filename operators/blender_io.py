@@ -179,23 +179,27 @@ def checked_values(settings, names):
         prop = settings.bl_rna.properties[name]
         value = getattr(settings, name)
         if prop.type in {'INT', 'FLOAT'}:
-            bad = not np.isfinite(value) or not prop.hard_min <= value <= prop.hard_max
-            allowed = f"{prop.hard_min:g} to {prop.hard_max:g}"
+            number = "{:d}" if prop.type == 'INT' else "{:g}"
+            if not np.isfinite(value):
+                why = "not a number"
+            elif not prop.hard_min <= value <= prop.hard_max:
+                why = f"outside {number.format(prop.hard_min)} to {number.format(prop.hard_max)}"
+            else:
+                continue
+            said, default = number.format(value), number.format(prop.default)
         elif prop.type == 'ENUM':
-            bad = value not in prop.enum_items.keys()
-            allowed = ", ".join(prop.enum_items.keys())
+            if value in prop.enum_items.keys():
+                continue
+            why, said, default = f"not one of {', '.join(prop.enum_items.keys())}", repr(value), prop.default
         else:
             continue
-        if bad:
-            building = settings.building
-            settings.building = True
-            try:
-                setattr(settings, name, prop.default)
-            finally:
-                settings.building = building
-            notes.append(f"{prop.name} was {value!r}, not one of {allowed}: reset to {prop.default!r}"
-                         if prop.type == 'ENUM' else
-                         f"{prop.name} was {value:g}, outside {allowed}: reset to {prop.default:g}")
+        building = settings.building
+        settings.building = True
+        try:
+            setattr(settings, name, prop.default)
+        finally:
+            settings.building = building
+        notes.append(f"{prop.name} was {said} ({why}): reset to {default}")
     if notes:
         settings.note = "; ".join(notes)
     return notes

@@ -148,7 +148,7 @@ def mesh_gone(obj):
         settings.status = (f"the mesh {mesh_obj.name!r} is gone (deleted, or joined into another mesh): pick a "
                            "mesh in the panel")
     elif not settings.status.startswith("the mesh"):
-        settings.status = "the curve has no mesh: pick a mesh in the panel"
+        settings.status = "the curve's mesh is gone: pick a mesh in the panel"
     return True
 
 

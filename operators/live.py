@@ -172,10 +172,15 @@ def after_load(*_):
 
 def tidy(scene):
     """After Blender's own operators (Convert, Delete, Join, Duplicate Linked): an object that is
-    no longer a curve is no longer live; a curve whose mesh is gone lets go of it; a Curve
-    datablock shared by live curves is copied for each but the first, so each keeps its own."""
+    no longer a curve (a surface no longer a mesh) is no longer live; a curve whose mesh is gone
+    lets go of it; a Curve datablock shared by live curves is copied for each but the first, so
+    each keeps its own."""
     sharing = {}
     for obj in scene.objects:
+        surface = getattr(obj, "manifold_bezier_surface", None)
+        if surface is not None and surface.kind != 'NONE' and obj.type != 'MESH':
+            with sphere_curves.updates_suspended(surface):
+                surface.kind = 'NONE'
         settings = getattr(obj, "manifold_bezier", None)
         if settings is None or settings.kind == 'NONE':
             continue

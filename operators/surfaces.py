@@ -177,7 +177,7 @@ def follow_sources(scene, depsgraph):
         return
     for obj in scene.objects:
         settings = getattr(obj, "manifold_bezier_surface", None)
-        if settings is None or settings.kind == 'NONE' or settings.building:
+        if settings is None or settings.kind == 'NONE' or settings.building or obj.type != 'MESH':
             continue
         spine = settings.spine
         follows_spine = spine is not None and (spine in reshaped or spine.data in reshaped)
@@ -190,7 +190,8 @@ def rebuild_along(spine, objects):
     inside a depsgraph handler, which the depsgraph does not report again)."""
     for obj in objects:
         settings = getattr(obj, "manifold_bezier_surface", None)
-        if settings is not None and settings.kind != 'NONE' and settings.spine == spine and not settings.building:
+        if (settings is not None and settings.kind != 'NONE' and settings.spine == spine and not settings.building
+                and obj.type == 'MESH'):
             rebuild(obj)
 
 
