@@ -7,7 +7,8 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import manifolds
-from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, write_polyline, write_vectors
+from .blender_io import (addon_preferences, checked_values, new_curve_object, object_locations, read_vectors,
+                         write_polyline, write_vectors)
 
 SPHERE = manifolds.Sphere(2)
 
@@ -61,6 +62,7 @@ def rebuild(obj):
     """Re-evaluate a sphere curve object from the settings stored on it; returns an error text
     (also kept in settings.status) or "" on success. The last good curve stays on failure."""
     settings = obj.manifold_bezier
+    checked_values(settings, ("segment", "evaluation", "samples", "depth", "radius"))
     try:
         points = evaluate_sphere_curve(read_vectors(settings.controls), settings.segment,
                                        settings.evaluation, settings.samples, settings.depth,

@@ -7,7 +7,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import manifolds
 from ..manifolds import surfaces
-from .blender_io import (curve_points, new_mesh_object, object_axes, object_locations,
+from .blender_io import (checked_values, curve_points, new_mesh_object, object_axes, object_locations,
                          object_scales, read_vectors, write_polygons)
 
 KIND_ITEMS = (
@@ -83,6 +83,7 @@ def rebuild(obj):
     """Re-evaluate a surface object from its stored settings; returns an error text (kept in
     settings.status) or "" on success. The last good surface stays on failure."""
     settings = obj.manifold_bezier_surface
+    checked_values(settings, ("kind", "samples", "sides", "radius", "s_min", "s_max"))
     centres, scales, directions = gather(settings)
     spine = curve_points(settings.spine) if settings.spine is not None else None
     try:

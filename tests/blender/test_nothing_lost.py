@@ -212,3 +212,24 @@ def test_values_from_a_file_are_checked_as_typed_values_are(torus, tmp_path):
     assert settings.samples == 64 and settings.offset == 0.0 and settings.status == ""
     assert "Samples was 2147483647" in settings.note and "Normal Offset was nan" in settings.note
     assert len(curve_points(dense)) == 64 and np.all(np.isfinite(curve_points(dense)))
+
+
+def test_surface_and_sphere_curve_values_from_a_file_are_checked(scene, tmp_path):
+    assert bpy.ops.mbezier.add_surface('EXEC_DEFAULT', True, kind='CANAL', samples=10, sides=6) == {'FINISHED'}
+    surface = bpy.context.active_object
+    assert bpy.ops.mbezier.add_sphere_curve('EXEC_DEFAULT', True, samples=10) == {'FINISHED'}
+    sphere_curve = bpy.context.active_object
+    surface.manifold_bezier_surface["sides"] = 2 ** 31 - 1
+    sphere_curve.manifold_bezier["radius"] = float("inf")
+    names = surface.name, sphere_curve.name
+    path = os.path.join(tmp_path, "surface.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    surface, sphere_curve = (bpy.data.objects[name] for name in names)
+    surface.manifold_bezier_surface.samples = 12
+    settings = surface.manifold_bezier_surface
+    assert settings.sides == 32 and "Sides was 2147483647" in settings.note and settings.status == ""
+    assert len(surface.data.vertices) == 12 * 32
+    sphere_curve.manifold_bezier.samples = 12
+    assert sphere_curve.manifold_bezier.radius == 1.0 and "Radius was inf" in sphere_curve.manifold_bezier.note
+    assert np.abs(np.linalg.norm(curve_points(sphere_curve), axis=1) - 1.0).max() < 1e-6
