@@ -54,7 +54,10 @@ def new_curve_object(context, name, bevel_depth=0.0):
 
 
 def add_object(context, name, data):
-    """A new object for `data`, linked to the active collection, the only one selected, active."""
+    """A new object for `data`, linked to the active collection, the only one selected, active;
+    an object in Edit Mode (or another mode) leaves it first, as Blender's Add menu does."""
+    if context.mode != 'OBJECT' and context.active_object is not None:
+        bpy.ops.object.mode_set(mode='OBJECT')
     obj = bpy.data.objects.new(name, data)
     context.collection.objects.link(obj)
     for other in context.selected_objects:
@@ -101,23 +104,43 @@ def object_scales(objects):
     return np.array([max(obj.matrix_world.to_scale()) for obj in objects], dtype=np.float64)
 
 
-def curve_points(obj):
-    """World-space positions (k, 3) of the points of a Curve object's first spline (its polyline:
-    the points of a poly or NURBS spline, the knots of a Bézier spline; a cyclic one closed)."""
+def spine_points(obj):
+    """World-space positions (k, 3) of a Curve object's first spline as Blender draws it, and a
+    note when that cannot be told: a Bézier spline tessellated at its resolution as Blender does
+    (mathutils' forward differences), a poly spline's points, a NURBS spline's control points (a
+    cyclic one closed)."""
     if obj.type != 'CURVE' or not obj.data.splines:
-        return np.zeros((0, 3))
+        return np.zeros((0, 3)), ""
     spline = obj.data.splines[0]
+    note = ""
     if spline.type == 'BEZIER':
-        flat = np.empty(len(spline.bezier_points) * 3)
-        spline.bezier_points.foreach_get("co", flat)
-        local = flat.reshape(-1, 3)
+        local = _bezier_polyline(spline)
     else:
         flat = np.empty(len(spline.points) * 4)
         spline.points.foreach_get("co", flat)
         local = flat.reshape(-1, 4)[:, :3]
+        if spline.type == 'NURBS':
+            note = (f"{obj.name} is a NURBS curve: the tube follows its control points; set its spline type to "
+                    "Bézier or Poly for a tube along its shape")
     if spline.use_cyclic_u and len(local) > 2:
         local = np.concatenate([local, local[:1]])          # a closed spline ends where it starts
-    return to_world(obj, local)
+    return to_world(obj, local), note
+
+
+def _bezier_polyline(spline):
+    """The points Blender draws a Bézier spline through: `resolution_u` per segment."""
+    from mathutils.geometry import interpolate_bezier
+    knots = spline.bezier_points
+    count = len(knots)
+    segments = count if spline.use_cyclic_u else count - 1
+    resolution = max(1, spline.resolution_u)
+    points = []
+    for i in range(segments):
+        a, b = knots[i], knots[(i + 1) % count]
+        points.extend(p[:] for p in interpolate_bezier(a.co, a.handle_right, b.handle_left, b.co, resolution + 1)[:-1])
+    if not spline.use_cyclic_u or segments == 0:
+        points.append(knots[count - 1].co[:])
+    return np.array(points, dtype=np.float64).reshape(-1, 3)
 
 
 def mesh_triangles(obj, depsgraph):

@@ -6,6 +6,7 @@ import bpy
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty
 
 from .. import manifolds
+from ..manifolds.mesh import curves
 from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, to_local
 from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
 from .live import WORKER
@@ -13,44 +14,109 @@ from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
 GEODESIC_ITEMS = (
-    ('SHORTEST', "Shortest", "Exact shortest geodesics of the polyhedral surface (Fig. 5)"),
-    ('STRAIGHTEST', "Straightest", "Straightest geodesics: Φ_t(x, y) = exp(x, t · log(x, y)) (Fig. 4)"),
+    ('SHORTEST', "Shortest", "The shortest path over the surface between neighbouring points, exact (Fig. 5 of "
+                             "the paper)"),
+    ('STRAIGHTEST', "Straightest", "Set off towards the next point and go straight over the surface, turning "
+                                   "neither way (Fig. 4); goes on past its end points, so it also serves Interpolate"),
     ('TANGENT_PROJECTION', "Tangent Projection",
-     "Project onto the tangent plane and back onto the surface (Example 15): fast and approximate"),
+     "Fast approximation: a step in the tangent plane, dropped back onto the surface (Example 15). Works while "
+     "neighbouring control points are close compared with how much the surface bends between them; otherwise "
+     "choose Straightest or Shortest"),
 )
 LAYOUT_ITEMS = (
-    ('SINGLE', "One Curve", "One Bézier curve of degree n − 1 on all the control points"),
-    ('C0', "Chain, C⁰", "Bézier segments of the chosen degree sharing their end points"),
-    ('C1', "Chain, C¹", "As C⁰, each later segment's first handle mirrored through the junction by exp and log"),
+    ('SINGLE', "One Curve", "One Bézier curve through all the control points, of degree one less than their number"),
+    ('C0', "Chain, C⁰", "Bézier segments of the chosen degree, each starting where the last one ends"),
+    ('C1', "Chain, C¹", "As C⁰, and each segment leaves a join as fast and in the same direction as the last "
+                        "one arrives (its first handle mirrors the last one's)"),
 )
+
+
+def fix_evaluation(owner, geodesic_name="geodesic", evaluation_name="evaluation"):
+    """After a change of geodesic: an evaluation it cannot serve (Interpolate with Shortest) becomes
+    Direct. Returns whether it changed."""
+    if getattr(owner, evaluation_name) in curves.evaluations_for(getattr(owner, geodesic_name)):
+        return False
+    setattr(owner, evaluation_name, 'DIRECT')
+    return True
+
+
+def draw_evaluation(layout, owner, geodesic_name="geodesic", evaluation_name="evaluation", text="Evaluation"):
+    """The evaluation as buttons for the choices the geodesic can serve, and only those."""
+    row = layout.row(align=True, heading=text)
+    for choice in curves.evaluations_for(getattr(owner, geodesic_name)):
+        row.prop_enum(owner, evaluation_name, choice)
+
+
+#: Bevel Depth of new curves on meshes, as a fraction of the mesh's size, without preferences.
+BEVEL_FRACTION = 0.004
 
 
 class MBEZIER_PG_picked_point(bpy.types.PropertyGroup):
-    co: FloatVectorProperty(size=3, subtype='TRANSLATION')
+    co: FloatVectorProperty(size=3, subtype='TRANSLATION', description="A picked point, in the mesh's own space")
+
+
+def _geodesic_changed(self, context):
+    fix_evaluation(self)
 
 
 class CurveOptions:
     """The options of a curve on a mesh, shared by the operators that make one."""
-    geodesic: EnumProperty(name="Geodesic", items=GEODESIC_ITEMS, default='SHORTEST')
-    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT')
+    geodesic: EnumProperty(name="Geodesic", items=GEODESIC_ITEMS, default='SHORTEST', update=_geodesic_changed,
+                           description="How each step of the construction goes from point to point over the surface")
+    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT',
+                             description="How the points of the curve are found")
     samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000,
-                         description="Points per Bézier segment (direct and interpolating evaluation)")
-    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16)
-    layout: EnumProperty(name="Layout", items=LAYOUT_ITEMS, default='SINGLE')
-    degree: IntProperty(name="Segment Degree", default=3, min=1, max=12)
-    cyclic: BoolProperty(name="Closed", default=False)
+                         description="Points along each Bézier segment (Direct and Interpolate)")
+    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16,
+                       description="How many times the control polygon is halved: 2^depth + 1 points per segment")
+    layout: EnumProperty(name="Layout", items=LAYOUT_ITEMS, default='SINGLE',
+                         description="One curve through all the control points, or a chain of segments")
+    degree: IntProperty(name="Segment Degree", default=3, min=1, max=12,
+                        description="Degree of each segment of a chain (3: cubic, four points per segment)")
+    cyclic: BoolProperty(name="Closed", default=False, description="Close the curve back to its first point")
     offset: FloatProperty(name="Normal Offset", default=0.0, subtype='DISTANCE', soft_min=-1.0, soft_max=1.0,
-                          description="Lift the curve off the surface along its smooth normal")
-    bevel_depth: FloatProperty(name="Bevel Depth", default=0.01, min=0.0, subtype='DISTANCE')
+                          description="Lift the curve off the surface along its smooth normal, in world units "
+                                      "(new curves: by their Bevel Depth, so that the tube rests on the surface)")
+    bevel_depth: FloatProperty(name="Bevel Depth", default=0.01, min=0.0, subtype='DISTANCE',
+                               description="Radius of the tube drawn along the curve, in world units (new curves: a "
+                                           "fraction of the mesh's size, set in the preferences)")
 
     def apply_preferences(self, context):
-        """Options the caller did not set take the defaults from the preferences."""
+        """Options the caller did not set take the defaults from the preferences (an evaluation the
+        caller asked for stays, to be reported if the geodesic cannot serve it)."""
         preferences = addon_preferences(context)
         if preferences is None:
             return
-        for name in ("geodesic", "evaluation", "samples", "offset"):
+        asked = self.evaluation if self.properties.is_property_set("evaluation") else None
+        for name, default in (("geodesic", "default_geodesic"), ("samples", "default_samples"),
+                              ("evaluation", "default_mesh_evaluation")):
             if not self.properties.is_property_set(name):
-                setattr(self, name, getattr(preferences, f"default_{name}"))
+                setattr(self, name, getattr(preferences, default))
+        if asked is not None:
+            self.evaluation = asked
+
+    def apply_sizes(self, context, size):
+        """A Bevel Depth and Normal Offset the caller did not set scale with the mesh (`size`, its
+        diagonal in the world), so that the tube is seen and rests on the surface."""
+        preferences = addon_preferences(context)
+        fraction = BEVEL_FRACTION if preferences is None else preferences.default_bevel_fraction
+        on_surface = True if preferences is None else preferences.default_on_surface
+        if not self.properties.is_property_set("bevel_depth"):
+            self.bevel_depth = fraction * size
+        if not self.properties.is_property_set("offset"):
+            self.offset = self.bevel_depth if on_surface else 0.0
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "geodesic")
+        draw_evaluation(layout, self)
+        layout.prop(self, "depth" if self.evaluation == 'SUBDIVISION' else "samples")
+        layout.prop(self, "layout")
+        if self.layout != 'SINGLE':
+            layout.prop(self, "degree")
+        for name in ("cyclic", "offset", "bevel_depth"):
+            layout.prop(self, name)
 
 
 class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
@@ -104,6 +170,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
             geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
             with WORKER.engine():
                 shape = shape_for(geometry)
+                self.apply_sizes(context, shape.surface.scale)
                 controls, note = self._controls(shape, indices, positions)
                 points, _, _ = evaluate(shape.surface, controls, self)
         except manifolds.ManifoldError as error:

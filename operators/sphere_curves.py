@@ -117,6 +117,8 @@ class MBEZIER_OT_add_sphere_curve(bpy.types.Operator):
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
+        if not self.properties.is_property_set("bevel_depth"):
+            self.bevel_depth = 0.01 * self.radius                # scales with the sphere
         obj = new_curve_object(context, "Sphere Bézier", self.bevel_depth)
         with updates_suspended(obj.manifold_bezier) as settings:
             settings.kind = 'SPHERE'

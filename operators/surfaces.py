@@ -7,8 +7,8 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from .. import manifolds
 from ..manifolds import surfaces
-from .blender_io import (checked_values, curve_points, new_mesh_object, object_axes, object_locations,
-                         object_scales, read_vectors, write_polygons)
+from .blender_io import (checked_values, new_mesh_object, object_axes, object_locations, object_scales,
+                         read_vectors, spine_points, write_polygons)
 
 KIND_ITEMS = (
     ('CANAL', "Canal Surface",
@@ -85,7 +85,9 @@ def rebuild(obj):
     settings = obj.manifold_bezier_surface
     checked_values(settings, ("kind", "samples", "sides", "radius", "s_min", "s_max"))
     centres, scales, directions = gather(settings)
-    spine = curve_points(settings.spine) if settings.spine is not None else None
+    spine, note = spine_points(settings.spine) if settings.spine is not None else (None, "")
+    if note:
+        settings.note = note
     try:
         vertices, polygons, uvs, readout = build(
             settings.kind, centres, scales, directions, settings.radius, settings.samples,
@@ -100,29 +102,60 @@ def rebuild(obj):
 
 
 class MBEZIER_OT_add_surface(bpy.types.Operator):
-    """Add a canal, ruled or tangent developable surface from the selected empties (sorted by
-    name: their positions, Z axes and scales), or from default control points"""
     bl_idname = "mbezier.add_surface"
     bl_label = "Manifold Bézier Surface"
+    bl_description = ("Add a canal, ruled or tangent developable surface from the selected empties (in the order "
+                      "of their names: their positions, Z axes and scales), or from default control points")
     bl_options = {'REGISTER', 'UNDO'}
 
-    kind: EnumProperty(name="Kind", items=KIND_ITEMS, default='CANAL')
+    kind: EnumProperty(name="Kind", items=KIND_ITEMS, default='CANAL', description="Which surface to make")
     samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000,
                          description="Cross-sections along the curve")
-    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096,
-                       description="Vertices around each circle (canal) or along each ruling")
+    sides: IntProperty(name="Sides", default=32, min=3, soft_max=256, max=4096,
+                       description="Vertices around each circle of a canal surface")
+    ruling_points: IntProperty(name="Points Along Rulings", default=2, min=2, soft_max=64, max=4096,
+                               description="Vertices along each straight ruling (two make it; more only add "
+                                           "vertices)")
     radius: FloatProperty(name="Radius", default=0.3, min=1e-6, subtype='DISTANCE',
                           description="Canal radius, times each empty's scale")
-    caps: BoolProperty(name="End Caps", default=True)
-    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE')
-    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE')
+    caps: BoolProperty(name="End Caps", default=True, description="Close the ends of a canal tube with flat faces")
+    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE',
+                         description="Where each ruling of a ruled surface starts, along its direction from the curve")
+    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE',
+                         description="Where each ruling of a ruled surface ends, along its direction from the curve")
+    tangent_start: FloatProperty(name="Tangent Start", default=0.0, subtype='DISTANCE',
+                                 description="Where each ruling of a tangent developable starts, along the curve's "
+                                             "tangent from the curve (from 0 the surface is one sheet; a range "
+                                             "across 0 folds it back at the curve)")
+    tangent_end: FloatProperty(name="Tangent End", default=0.5, subtype='DISTANCE',
+                               description="Where each ruling of a tangent developable ends, along the curve's "
+                                           "tangent from the curve")
     use_directions: BoolProperty(name="Use Empty Orientation", default=False,
                                  description="Canal circle normals from the empties' Z axes instead of "
                                              "the spine's direction")
-    use_empties: BoolProperty(name="From Selected Empties", default=True)
+    use_empties: BoolProperty(name="From Selected Empties", default=True,
+                              description="Use the selected empties as control points; otherwise the default points")
     along_curve: BoolProperty(name="Along Active Curve", default=False,
-                              description="A tube around the active Curve object (a sphere curve, or any "
-                                          "curve), which it then follows")
+                              description="A tube around the active Curve object (its shape as Blender draws it), "
+                                          "which it then follows")
+
+    def shape_options(self):
+        """(vertices across, ruling range) of this kind of surface."""
+        if self.kind == 'CANAL':
+            return self.sides, (self.s_min, self.s_max)
+        if self.kind == 'RULED':
+            return self.ruling_points, (self.s_min, self.s_max)
+        return self.ruling_points, (self.tangent_start, self.tangent_end)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        canal = self.kind == 'CANAL'
+        names = (("kind", "samples", "sides", "radius", "caps", "use_directions", "along_curve") if canal else
+                 ("kind", "samples", "ruling_points") + (("s_min", "s_max") if self.kind == 'RULED' else
+                                                         ("tangent_start", "tangent_end")))
+        for name in names + ("use_empties",):
+            layout.prop(self, name)
 
     def execute(self, context):
         spine_object = context.active_object if self.along_curve else None
@@ -139,10 +172,11 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
             return {'CANCELLED'}
         else:
             centres, scales, directions = object_locations(empties), object_scales(empties), object_axes(empties)
+        across, (start, end) = self.shape_options()
+        spine, note = spine_points(spine_object) if spine_object is not None else (None, "")
         try:
-            built = build(self.kind, centres, scales, directions, self.radius, self.samples, self.sides,
-                          self.caps, self.s_min, self.s_max, self.use_directions,
-                          curve_points(spine_object) if spine_object is not None else None)
+            built = build(self.kind, centres, scales, directions, self.radius, self.samples, across,
+                          self.caps, start, end, self.use_directions, spine)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -151,9 +185,11 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
         settings = obj.manifold_bezier_surface
         settings.building = True
         try:
-            for option in ("kind", "samples", "sides", "radius", "caps", "s_min", "s_max", "use_directions"):
+            for option in ("kind", "samples", "radius", "caps", "use_directions"):
                 setattr(settings, option, getattr(self, option))
+            settings.sides, settings.s_min, settings.s_max = across, start, end
             settings.spine = spine_object
+            settings.note = note
             for i in range(len(centres)):
                 control = settings.controls.add()
                 control.co, control.direction, control.scale = centres[i], directions[i], scales[i]

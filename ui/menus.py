@@ -6,7 +6,10 @@ from ..operators import surfaces
 
 
 def draw_curve_add_menu(menu, context):
-    """Add > Curve: a curve on the sphere, a curve on the active mesh, the draw tool."""
+    """Add > Curve in Object Mode (in Edit Mode the menu adds to the edited curve): a curve on the
+    sphere, a curve on the active mesh, the draw tool."""
+    if context.mode != 'OBJECT':
+        return
     layout = menu.layout
     layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
     layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
@@ -20,7 +23,10 @@ def draw_vertex_menu(menu, context):
 
 
 def draw_mesh_add_menu(menu, context):
-    """Add > Mesh: the canal, ruled and developable surfaces."""
+    """Add > Mesh in Object Mode (in Edit Mode the menu adds to the edited mesh): the canal, ruled and
+    developable surfaces."""
+    if context.mode != 'OBJECT':
+        return
     for kind, label, _ in surfaces.KIND_ITEMS:
         menu.layout.operator("mbezier.add_surface", text=label, icon='MESH_CYLINDER').kind = kind
 

@@ -5,6 +5,7 @@ import textwrap
 import bpy
 
 from ..operators import live
+from ..operators.mesh_curves import draw_evaluation
 
 
 class SidebarPanel:
@@ -53,7 +54,10 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
             layout.prop(settings, "geodesic")
         else:
             layout.prop(settings, "segment")
-        layout.prop(settings, "evaluation")
+        if settings.kind == 'MESH':
+            draw_evaluation(layout, settings)
+        else:
+            layout.prop(settings, "evaluation")
         layout.prop(settings, "depth" if settings.evaluation == 'SUBDIVISION' else "samples")
         if settings.kind == 'MESH':
             layout.prop(settings, "layout")
@@ -106,7 +110,7 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
         settings = context.active_object.manifold_bezier_surface
         layout.prop(settings, "kind")
         layout.prop(settings, "samples")
-        layout.prop(settings, "sides")
+        layout.prop(settings, "sides", text="Sides" if settings.kind == 'CANAL' else "Points Along Rulings")
         if settings.kind == 'CANAL':
             layout.prop(settings, "spine")
             layout.prop(settings, "radius")

@@ -5,7 +5,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
 from ..operators import live, mesh_curves, surfaces
-from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS
+from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, updates_suspended
 
 
 def _rebuilder(settings_name, rebuild_object):
@@ -31,6 +31,17 @@ def _moved(self, context):
     _rebuild(self, context)
 
 
+def _geodesic_changed(self, context):
+    """A geodesic that cannot serve the evaluation (Shortest and Interpolate) switches it to Direct."""
+    if self.building:
+        return
+    with updates_suspended(self):
+        switched = self.kind == 'MESH' and mesh_curves.fix_evaluation(self)
+    _rebuild(self, context)
+    if switched:
+        self.note = "Interpolate needs a geodesic that goes on past its end points: the evaluation is Direct now"
+
+
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
     co: FloatVectorProperty(name="Point", size=3, subtype='XYZ', update=_moved,
                             description="On a sphere curve, the direction (normalised onto the sphere); on a "
@@ -50,7 +61,9 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     mesh: PointerProperty(name="Mesh", type=bpy.types.Object, update=_rebuild,
                           poll=lambda self, obj: obj.type == 'MESH',
                           description="The mesh whose surface the curve lies on")
-    geodesic: EnumProperty(name="Geodesic", items=mesh_curves.GEODESIC_ITEMS, default='SHORTEST', update=_rebuild)
+    geodesic: EnumProperty(name="Geodesic", items=mesh_curves.GEODESIC_ITEMS, default='SHORTEST',
+                           update=_geodesic_changed,
+                           description="How each step of the construction goes from point to point over the surface")
     layout: EnumProperty(name="Layout", items=mesh_curves.LAYOUT_ITEMS, default='SINGLE', update=_rebuild)
     degree: IntProperty(name="Segment Degree", default=3, min=1, max=12, update=_rebuild)
     cyclic: BoolProperty(name="Closed", default=False, update=_rebuild)

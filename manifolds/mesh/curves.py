@@ -9,6 +9,22 @@ from .. import splines
 from ..errors import ManifoldError
 
 GEODESICS = ("SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
+#: The geodesics whose Φ_t(x, y) goes on past t ∈ [0, 1] as far as Aitken's interpolating
+#: evaluation needs (parameters up to ±n for n + 1 points): the shortest path between two points
+#: ends at them, and a tangent step n times as long rarely drops back onto the surface.
+CONTINUED = ("STRAIGHTEST",)
+INTERPOLATE_NEEDS = ("Interpolate needs a geodesic that goes on past its end points: choose Straightest, or the "
+                     "Direct or Subdivision evaluation")
+TANGENT_PROJECTION_FAILED = (
+    "Tangent Projection failed: the surface bends too much between neighbouring control points for a step in "
+    "the tangent plane to drop back onto it; add control points between them or move them closer, or choose "
+    "Straightest or Shortest")
+
+
+def evaluations_for(geodesic):
+    """The evaluations a geodesic kind can serve."""
+    return splines.EVALUATIONS if geodesic in CONTINUED else tuple(e for e in splines.EVALUATIONS
+                                                                   if e != "INTERPOLATE")
 
 
 def fingerprint(vertices, triangles):
@@ -128,8 +144,15 @@ def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degr
         raise ManifoldError(f"control points: need at least two, got {len(controls)}")
     surface.same_component(controls)
     phi = geodesic_function(surface, geodesic)
+    if evaluation not in evaluations_for(geodesic) and evaluation in splines.EVALUATIONS:
+        raise ManifoldError(INTERPOLATE_NEEDS)
     segments = splines.spline_segments(surface, controls, layout, degree, cyclic)
-    points = splines.evaluate(phi, segments, evaluation, samples, depth)
+    try:
+        points = splines.evaluate(phi, segments, evaluation, samples, depth)
+    except ManifoldError as error:
+        if geodesic == "TANGENT_PROJECTION" and "tangent projection:" in str(error):
+            raise ManifoldError(TANGENT_PROJECTION_FAILED) from None
+        raise
     positions = surface.positions(points)
     if offset:
         positions = positions + float(offset) * surface.normals_at(points)

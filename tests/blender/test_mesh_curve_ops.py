@@ -45,6 +45,9 @@ def stored_positions(obj):
 
 
 def add_curve(**options):
+    """A curve on the active mesh by the operator; on the surface itself unless an offset is given
+    (new curves are lifted by their tube's radius by default)."""
+    options.setdefault("offset", 0.0)
     before = set(bpy.data.objects)
     assert bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True, **options) == {'FINISHED'}
     (obj,) = set(bpy.data.objects) - before
@@ -131,7 +134,6 @@ def test_curve_through_vertices_selected_in_order(suzanne):
     # the same curve from an independent reading of the mesh and the engine
     expected, _, _ = curves.evaluate_curve(surface, controls, samples=33)
     assert np.abs(curve_points(obj) - expected).max() < 1e-5
-    assert obj.data.bevel_depth == pytest.approx(0.01)
 
 
 def test_unknown_selection_order_is_an_error(suzanne):
@@ -212,7 +214,7 @@ def test_offset_and_evaluations(torus):
     for name in ("Empty.000", "Empty.001", "Empty.002", "Empty.003"):
         bpy.data.objects[name].select_set(True)
     # Aitken evaluates Φ beyond its segment: the straightest geodesic extends, the shortest does not
-    fails("straightest geodesic", evaluation='INTERPOLATE', samples=13)
+    fails("Interpolate needs a geodesic that goes on past its end points", evaluation='INTERPOLATE', samples=13)
     through = add_curve(evaluation='INTERPOLATE', geodesic='STRAIGHTEST', samples=13)
     points = curve_points(through)
     assert np.abs(points[::4] - stored_positions(through)).max() < 1e-5      # Aitken: through every point

@@ -49,9 +49,9 @@ def test_surface_follows_its_empties(scene):
 
 
 def test_ruled_and_developable_surfaces_report_developability(scene):
-    ruled = add_surface(kind='RULED', samples=16, sides=3)
+    ruled = add_surface(kind='RULED', samples=16, ruling_points=3)
     assert len(ruled.data.vertices) == 16 * 3 and ruled.manifold_bezier_surface.developability > 1e-3
-    developable = add_surface(kind='DEVELOPABLE', samples=16, sides=2, s_min=0.0, s_max=0.5)
+    developable = add_surface(kind='DEVELOPABLE', samples=16, ruling_points=2, tangent_start=0.0, tangent_end=0.5)
     assert developable.manifold_bezier_surface.developability < 1e-5
 
 
@@ -79,7 +79,7 @@ def test_errors_leave_the_scene_unchanged(scene):
 
 
 def test_undo_redo_and_save_reload(scene, undo, tmp_path):
-    name = add_surface(kind='RULED', samples=8, sides=2).name
+    name = add_surface(kind='RULED', samples=8, ruling_points=2).name
     with undo():
         bpy.ops.ed.undo()
         assert name not in bpy.data.objects

@@ -5,6 +5,8 @@ import glob
 import importlib.util
 import json
 import os
+import re
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -71,3 +73,28 @@ def test_install_enable_run_disable_in_a_throwaway_user_directory(built_zip, tmp
     assert seen["points"] == 20 and seen["norms"] == [1.0, 1.0, 1.0]
     assert seen["disabled"] and seen["operator_gone"] and seen["property_gone"]
     assert "Traceback" not in result.stderr and "Error" not in result.stdout.replace("RESULT", ""), result.stderr
+
+
+def readme_build_commands():
+    """The commands of the README's build block ("In Blender"), comments dropped."""
+    text = open(os.path.join(REPO, "README.md"), encoding="utf-8").read()
+    block = text.split("## In Blender", 1)[1].split("```sh", 1)[1].split("```", 1)[0]
+    return [line.split("#", 1)[0].strip() for line in block.splitlines() if line.split("#", 1)[0].strip()]
+
+
+@pytest.mark.install
+def test_the_readme_build_commands_work_in_a_fresh_copy(tmp_path):
+    """The README's build commands, run as written (with this Python and its bpy's tool for the
+    placeholders) in a copy of the source tree that has no dist/, make the zip the README names."""
+    tool = extension_tool()
+    copy = tmp_path / "source"
+    shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".git", ".venvs", "dist", "out", "__pycache__"))
+    commands = readme_build_commands()
+    assert commands and not (copy / "dist").exists()
+    for command in commands:
+        command = command.replace("<site-packages>/bpy/<version>/scripts/addons_core/bl_pkg/cli/blender_ext.py",
+                                  tool)
+        command = re.sub(r"^python\b", sys.executable, command)
+        result = subprocess.run(command, shell=True, cwd=copy, capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, (command, result.stdout + result.stderr)
+    assert (copy / "dist" / "manifold_bezier-0.1.0.zip").is_file()
