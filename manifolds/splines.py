@@ -73,11 +73,11 @@ def evaluate(phi, segments, evaluation="DIRECT", samples=64, depth=6):
     return np.concatenate([body, curves[-1, -1:]], axis=0)
 
 
-def split_segment(phi, controls, layout, degree, index, cyclic=False):
+def split_segment(phi, controls, layout, degree, index, cyclic=False, t=0.5):
     """Insert control points without changing the layout's rules: in a chain, the segment holding
-    control `index` is cut in two at its middle by de Casteljau subdivision (2n + 1 points for its
-    n + 1); in a single curve, the Φ-midpoint of p_index and p_index+1 is inserted after p_index.
-    Returns the new control points (N', *S).
+    control `index` is cut in two at parameter t (its middle by default) by de Casteljau
+    subdivision (2n + 1 points for its n + 1); in a single curve, the point Φ_t(p_index,
+    p_index+1) is inserted after p_index. Returns the new control points (N', *S).
 
     In a C⁰ chain the curve stays the same (exactly in R^m). In a C¹ chain each half runs at half
     the speed of the whole, so the rule of equal speeds at joins moves the first half's start
@@ -86,14 +86,16 @@ def split_segment(phi, controls, layout, degree, index, cyclic=False):
     count = len(controls)
     if not 0 <= index < count:
         raise ManifoldError(f"index: expected 0 … {count - 1}, got {index}")
+    if not 0.0 < t < 1.0:
+        raise ManifoldError(f"t: a segment is split inside, 0 < t < 1, got {t}")
     if layout == "SINGLE":
         following = controls[(index + 1) % count]
-        middle = phi(controls[index][None], following[None], np.array([0.5]))[0]
+        middle = phi(controls[index][None], following[None], np.array([float(t)]))[0]
         return np.concatenate([controls[:index + 1], middle[None], controls[index + 1:]])
     rows = segment_indices(count, layout, degree, cyclic)
     j = min(index // int(degree), len(rows) - 1)
     # split the polygon the curve uses (in a C¹ chain, with its mirrored handle)
-    left, right = subdivide(phi, spline_segments(phi.space, controls, layout, degree, cyclic)[j], 0.5)
+    left, right = subdivide(phi, spline_segments(phi.space, controls, layout, degree, cyclic)[j], float(t))
     pieces = np.concatenate([left, right[1:]])          # 2n + 1 points, ends unchanged
     head = controls[:rows[j][0]]
     tail = controls[rows[j][0] + int(degree) + 1:] if rows[j][-1] != 0 else controls[:0]
@@ -124,3 +126,33 @@ def remove_points(count, layout, degree, index, cyclic=False):
     if keep.sum() < 2:
         raise ManifoldError("control points: a curve keeps at least two")
     return keep
+
+
+def samples_per_segment(evaluation, samples, depth):
+    """How many points `evaluate` gives each segment (the junctions shared)."""
+    return 2 ** int(depth) + 1 if evaluation == "SUBDIVISION" else int(samples)
+
+
+def parameter_of(sample, count, per_segment):
+    """The segment and parameter t of the `sample`-th point of a polyline from `evaluate` of
+    `count` segments with `per_segment` points each (uniform in t, as both evaluations are)."""
+    spans = per_segment - 1
+    segment = min(int(sample) // spans, count - 1)
+    return segment, (int(sample) - segment * spans) / spans
+
+
+def insert_at(phi, controls, layout, degree, segment, t, point, cyclic=False):
+    """Control points with one more where the curve passes at parameter t of `segment`: a chain's
+    segment is split there by de Casteljau subdivision (the curve keeps its shape in a C⁰ chain);
+    one curve takes `point` (the curve's point there) between the two control points whose leg of
+    the control polygon t falls on. Returns (new control points, index of the inserted point)."""
+    controls = phi.space.check(controls, "control points")
+    count = len(controls)
+    t = min(max(float(t), 1e-6), 1.0 - 1e-6)
+    if layout == "SINGLE":
+        legs = count if cyclic else count - 1
+        after = min(int(t * legs), legs - 1)
+        point = phi.space.check(np.asarray(point, dtype=np.float64)[None], "point")
+        return np.concatenate([controls[:after + 1], point, controls[after + 1:]]), after + 1
+    start = int(segment_indices(count, layout, degree, cyclic)[segment][0])
+    return split_segment(phi, controls, layout, degree, start, cyclic, t), start + int(degree)

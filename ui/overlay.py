@@ -1,5 +1,5 @@
 """The viewport overlay: the active curve's control points on its mesh and the points of every
-running draw tool, drawn as polylines (nothing in background mode, where there is no GPU)."""
+running viewport tool, drawn as polylines (nothing in background mode, where there is no GPU)."""
 
 import bpy
 
@@ -10,10 +10,11 @@ from ..operators.curve_state import active_mesh_curve
 
 def overlay_polylines(context):
     """World-space polylines the viewport overlay draws: the active curve's control points on its
-    mesh, and the points of every running draw tool."""
-    lines = [session.world_points() for session in draw_tool._sessions]
+    mesh, and the points of every running viewport tool."""
+    lines = [session.world_points() for session in draw_tool.running]
     obj = active_mesh_curve(context)
-    if obj is not None and obj.manifold_bezier.mesh is not None and len(obj.manifold_bezier.controls):
+    edited = any(getattr(session, "curve", None) == obj for session in draw_tool.running)
+    if obj is not None and not edited and obj.manifold_bezier.mesh is not None and len(obj.manifold_bezier.controls):
         lines.append(to_world(obj.manifold_bezier.mesh, read_vectors(obj.manifold_bezier.controls)))
     return [line for line in lines if len(line)]
 

@@ -93,6 +93,8 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
             if settings.kind == 'MESH':
                 row.operator("mbezier.insert_control", text="", icon='ADD').index = index
                 row.operator("mbezier.delete_control", text="", icon='X').index = index
+        if settings.kind == 'MESH':
+            self.layout.operator("mbezier.edit_on_mesh", icon='CURVE_BEZCURVE')
         self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
 
 
