@@ -128,6 +128,9 @@ def keep_curve(obj, shape, controls, positions, force=False):
     settings.written = spline_digest(obj.data)
     place_on(obj, settings.mesh, geometry.stretch)
     settings.status = ""
+    if settings.mirror:
+        from . import symmetry                   # its twins follow (symmetry builds on this module)
+        symmetry.follow(obj, geometry)
     return True
 
 

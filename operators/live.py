@@ -16,7 +16,7 @@ import bpy
 from bpy.app.handlers import persistent
 
 from .. import manifolds
-from . import sphere_curves, surfaces, worker
+from . import sphere_curves, surfaces, symmetry, worker
 from .curve_state import (bind_controls, checked_options, evaluate, is_live, keep_curve, mesh_gone,
                           stored_controls)
 from .mesh_reading import read_geometry, shape_for, stretch_changed
@@ -191,6 +191,7 @@ def tidy(scene):
             continue
         if settings.kind == 'MESH':
             mesh_gone(obj)
+            symmetry.orphaned(obj)
         sharing.setdefault(obj.data, []).append(obj)
     for data, users in sharing.items():
         for obj in sorted(users, key=key)[1:]:
@@ -217,8 +218,8 @@ def follow_meshes(scene, depsgraph):
             continue
         settings = obj.manifold_bezier
         mesh_obj = settings.mesh
-        if settings.building or mesh_obj is None:
-            continue
+        if settings.building or mesh_obj is None or is_live(settings.mirror_of):
+            continue                                      # a twin follows its source
         if (mesh_obj in reshaped or mesh_obj.data in reshaped or (mesh_obj in moved and stretch_changed(mesh_obj))
                 or (settings.status and (obj in reshaped or obj.data in reshaped))):
             _pending[key(obj)] = now

@@ -49,6 +49,11 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
             return
         obj = context.active_object
         layout.use_property_split = True
+        if settings.kind == 'MESH' and settings.mirror_of is not None:
+            paragraph(layout, context, f"Mirror of {settings.mirror_of.name} across {settings.mirror_axes}: it "
+                      "follows that curve, so edit that one", 'MOD_MIRROR')
+            layout = layout.column()
+            layout.enabled = False
         if settings.kind == 'MESH':
             layout.prop(settings, "mesh")
             layout.prop(settings, "geodesic")
@@ -65,6 +70,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
                 layout.prop(settings, "degree")
             layout.prop(settings, "cyclic")
             layout.prop(settings, "offset")
+            if settings.mirror_of is None:
+                layout.row(heading="Mirror").prop(settings, "mirror", expand=True)
         else:
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
@@ -96,6 +103,10 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
         if settings.kind == 'MESH':
             self.layout.operator("mbezier.edit_on_mesh", icon='CURVE_BEZCURVE')
         self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
+        row = self.layout.row(align=True, heading="Freeze")
+        for target, label, icon in (('CURVE', "Curve", 'OUTLINER_OB_CURVE'), ('MESH', "Mesh", 'OUTLINER_OB_MESH'),
+                                    ('GREASE_PENCIL', "Stroke", 'OUTLINER_OB_GREASEPENCIL')):
+            row.operator("mbezier.freeze_curve", text=label, icon=icon).target = target
 
 
 class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):

@@ -4,7 +4,7 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
-from ..operators import live, mesh_curves, surfaces
+from ..operators import live, mesh_curves, surfaces, symmetry
 from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, updates_suspended
 
 
@@ -42,6 +42,12 @@ def _geodesic_changed(self, context):
         self.note = "Interpolate needs a geodesic that goes on past its end points: the evaluation is Direct now"
 
 
+def _mirror_changed(self, context):
+    """Mirror axes switched on or off: the twins are made, or removed."""
+    if not self.building and self.kind == 'MESH':
+        symmetry.follow(self.id_data)
+
+
 class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
     co: FloatVectorProperty(name="Point", size=3, subtype='XYZ', update=_moved,
                             description="On a sphere curve, the direction (normalised onto the sphere); on a "
@@ -75,6 +81,15 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16, update=_rebuild)
     radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE', update=_rebuild)
     controls: CollectionProperty(type=MBEZIER_PG_control_point)
+    mirror: EnumProperty(name="Mirror", options={'ENUM_FLAG'}, default=set(), update=_mirror_changed,
+                         items=(('X', "X", "Keep a twin curve mirrored across the mesh's own X plane"),
+                                ('Y', "Y", "Keep a twin curve mirrored across the mesh's own Y plane"),
+                                ('Z', "Z", "Keep a twin curve mirrored across the mesh's own Z plane")),
+                         description="Keep mirrored twin curves on a symmetric mesh, live, as sculpting symmetry "
+                                     "does (two axes also make the twin across both)")
+    mirror_of: PointerProperty(name="Mirror Of", type=bpy.types.Object,
+                               description="The curve this twin mirrors (it follows that curve)")
+    mirror_axes: StringProperty(options={'HIDDEN'}, description="The planes this twin mirrors across")
     status: StringProperty(name="Status", description="Why the last update failed (empty when it worked)")
     note: StringProperty(name="Note", description="Something to know about the curve, such as a value from a "
                                                   "file that was reset")
