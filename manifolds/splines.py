@@ -55,22 +55,57 @@ def spline_segments(space, controls, layout, degree=3, cyclic=False):
     return segments
 
 
-def evaluate(phi, segments, evaluation="DIRECT", samples=64, depth=6):
+#: Parameters evaluated at once, and subdivision rounds traced at once: a longer evaluation goes in
+#: parts, each reported to `progress` (and each a point where the engine can be asked to stop).
+CHUNK = 256
+ROUNDS_AT_ONCE = 8
+
+
+def evaluate(phi, segments, evaluation="DIRECT", samples=64, depth=6, progress=None):
     """One polyline (K, *S) through the evaluated segments, junctions not repeated.
 
     DIRECT: Definition 2 at `samples` parameters per segment; SUBDIVISION: 2^depth + 1 points per
-    segment by recursive subdivision; INTERPOLATE: Aitken's variant, through every control point."""
+    segment by recursive subdivision; INTERPOLATE: Aitken's variant, through every control point.
+    `progress(fraction)`, when given, hears how far the work is after each part."""
     if evaluation not in EVALUATIONS:
         raise ManifoldError(f"evaluation: expected one of {', '.join(EVALUATIONS)}, got {evaluation!r}")
+    report = progress or (lambda fraction: None)
     if evaluation == "SUBDIVISION":
-        curves = trace_by_subdivision(phi, segments, depth)
+        curves = _traced_in_parts(phi, segments, int(depth), report)
     else:
         if int(samples) < 2:
             raise ManifoldError(f"samples: need at least 2 per segment, got {samples}")
         t = np.linspace(0.0, 1.0, int(samples))
-        curves = (aitken if evaluation == "INTERPOLATE" else bezier)(phi, segments, t)
+        method = aitken if evaluation == "INTERPOLATE" else bezier
+        parts = []
+        for start in range(0, len(t), CHUNK):
+            parts.append(method(phi, segments, t[start:start + CHUNK]))
+            report(min(start + CHUNK, len(t)) / len(t))
+        curves = np.concatenate(parts, axis=1)
     body = curves[:, :-1].reshape((-1,) + phi.space.point_shape)
     return np.concatenate([body, curves[-1, -1:]], axis=0)
+
+
+def _traced_in_parts(phi, segments, depth, report):
+    """trace_by_subdivision in parts: beyond ROUNDS_AT_ONCE rounds, the first rounds split each
+    segment into pieces (in parameter order, the same polygons the rounds make), then each piece
+    is traced by the remaining rounds."""
+    split = max(0, depth - ROUNDS_AT_ONCE)
+    polygons = segments
+    for _ in range(split):
+        pair = np.stack(subdivide(phi, polygons, 0.5), axis=1)        # (P, 2, n + 1, *S), left first
+        polygons = pair.reshape((-1,) + pair.shape[2:])
+    if split == 0:
+        traced = trace_by_subdivision(phi, polygons, depth)
+        report(1.0)
+        return traced
+    pieces = []
+    for index in range(len(polygons)):                  # 2^ROUNDS_AT_ONCE + 1 points each
+        pieces.append(trace_by_subdivision(phi, polygons[index:index + 1], depth - split))
+        report((index + 1) / len(polygons))
+    pieces = np.concatenate(pieces).reshape((len(segments), 2 ** split) + pieces[0].shape[1:])
+    body = pieces[:, :, :-1].reshape((len(segments), -1) + pieces.shape[3:])
+    return np.concatenate([body, pieces[:, -1, -1:]], axis=1)
 
 
 def split_segment(phi, controls, layout, degree, index, cyclic=False, t=0.5):

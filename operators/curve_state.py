@@ -32,11 +32,12 @@ def checked_options(settings):
     return SimpleNamespace(**{name: getattr(settings, name) for name in CURVE_OPTIONS})
 
 
-def evaluate(surface, controls, options):
-    """The curve's positions and polygon from surface points and a settings-like object."""
+def evaluate(surface, controls, options, progress=None):
+    """The curve's positions and polygon from surface points and a settings-like object;
+    `progress(fraction)` hears how far a long evaluation is."""
     return curves.evaluate_curve(surface, controls, options.geodesic, options.layout, options.degree,
                                  options.cyclic, options.evaluation, options.samples, options.depth,
-                                 options.offset)
+                                 options.offset, progress)
 
 
 def stored_controls(settings):

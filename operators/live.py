@@ -34,6 +34,11 @@ POLL_INTERVAL = 0.05
 #: Whether live updates go to the worker thread; None: outside background mode, where timers run
 #: to apply their results (tests set it and apply the results themselves).
 UPDATES_IN_WORKER = None
+#: Work handed to the worker: when it started, how far it is (0 to 1), by key; and the results of
+#: new curves, for the operators making them.
+_started = {}
+PROGRESS = {}
+made = {}
 
 
 def key(obj):
@@ -50,23 +55,24 @@ def _failed(obj, error):
 
 def rebuild(obj, depsgraph=None, geometry=None, force=False):
     """Re-evaluate a curve on a mesh from the settings and control points stored on it, at once
-    (on `geometry` when it was read already). `force` drops changes made to its points by hand.
-    Returns an error text (kept in settings.status) or ""; on failure the last good curve stays."""
+    (on `geometry` when it was read already), with Blender's progress cursor. `force` drops
+    changes made to its points by hand. Returns an error text (kept in settings.status) or "";
+    on failure the last good curve stays."""
     settings = obj.manifold_bezier
     if mesh_gone(obj):
         return _failed(obj, settings.status)
     WORKER.supersede(key(obj))
     window_manager = bpy.context.window_manager
-    window_manager.progress_begin(0, 2)
+    window_manager.progress_begin(0, 1000)
     try:
         options = checked_options(settings)
         if geometry is None:
             geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
         with WORKER.engine():
             shape = shape_for(geometry)
-            window_manager.progress_update(1)
             controls = bind_controls(shape, stored_controls(settings))
-            positions, _, _ = evaluate(shape.surface, controls, options)
+            positions, _, _ = evaluate(shape.surface, controls, options,
+                                       lambda fraction: window_manager.progress_update(int(1000 * fraction)))
     except manifolds.ManifoldError as error:
         return _failed(obj, error)
     finally:
@@ -104,20 +110,32 @@ def rebuild_later(obj, depsgraph=None, asynchronous=None, geometry=None):
             geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
     except manifolds.ManifoldError as error:
         return _failed(obj, error)
-    WORKER.submit(key(obj), curve_job(geometry, stored_controls(settings), options))
-    if not bpy.app.timers.is_registered(apply_finished):
-        bpy.app.timers.register(apply_finished, first_interval=POLL_INTERVAL)
+    submit(key(obj), curve_job(key(obj), geometry, stored_controls(settings), options))
     return ""
 
 
-def curve_job(geometry, stored, options):
+def submit(job_key, work):
+    """Hand work to the worker thread, note when, and look for its result on the main thread."""
+    WORKER.submit(job_key, work)
+    _started[job_key] = time.monotonic()
+    PROGRESS[job_key] = 0.0
+    if not bpy.app.timers.is_registered(apply_finished):
+        bpy.app.timers.register(apply_finished, first_interval=POLL_INTERVAL)
+
+
+def reporter(job_key):
+    """A progress callback for work under `job_key` (the worker thread writes, the main thread reads)."""
+    return lambda fraction: PROGRESS.__setitem__(job_key, fraction)
+
+
+def curve_job(job_key, geometry, stored, options):
     """The engine work of one curve update, for the worker thread: no bpy in here."""
     def work(should_stop):
         shape = shape_for(geometry)
         shape.surface.should_stop = should_stop
         try:
             controls = bind_controls(shape, stored)
-            positions, _, _ = evaluate(shape.surface, controls, options)
+            positions, _, _ = evaluate(shape.surface, controls, options, reporter(job_key))
         finally:
             shape.surface.should_stop = None
         return shape, controls, positions
@@ -126,10 +144,16 @@ def curve_job(geometry, stored, options):
 
 def apply_finished():
     """Keep the curves the worker finished (a timer on the main thread); look again while it is
-    busy. A curve removed, or no longer a live curve, is left alone."""
+    busy. A curve removed, or no longer a live curve, is left alone. The result of a new curve
+    waits in `made` for the operator making it. Work that runs long gets the Esc watcher."""
     finished = WORKER.finished()
     objects = {key(obj): obj for obj in bpy.data.objects} if finished else {}
     for uid, result in finished:
+        _started.pop(uid, None)
+        PROGRESS.pop(uid, None)
+        if isinstance(uid, tuple):
+            made[uid] = result
+            continue
         obj = objects.get(uid)
         if not is_live(obj) or mesh_gone(obj):
             continue
@@ -144,6 +168,7 @@ def apply_finished():
             for region in area.regions if area.type == 'VIEW_3D' else ():
                 if region.type == 'UI':
                     region.tag_redraw()     # the sidebar's "Updating" label, not the viewport
+    _watch_if_long()
     return POLL_INTERVAL if WORKER.busy() else None
 
 
@@ -152,11 +177,107 @@ def updating(obj):
     return WORKER.pending(key(obj))
 
 
+def progress_of(obj):
+    """How far this curve's update in the worker thread is (0 to 1)."""
+    return PROGRESS.get(key(obj), 0.0)
+
+
+CANCELLED = "the update was cancelled: the curve shows its last shape (change a setting or Rebuild Curve to try again)"
+
+
+def cancel_updates():
+    """Stop every update under way or waiting in the worker thread; the curves keep their last
+    shape and say so. Returns how many were cancelled."""
+    pending = [job_key for job_key in list(_started) if WORKER.pending(job_key)]
+    objects = {key(obj): obj for obj in bpy.data.objects}
+    for job_key in pending:
+        WORKER.supersede(job_key)
+        _started.pop(job_key, None)
+        PROGRESS.pop(job_key, None)
+        obj = objects.get(job_key)
+        if is_live(obj):
+            obj.manifold_bezier.status = CANCELLED
+    return len(pending)
+
+
+#: Seconds an update runs before the Esc watcher starts.
+WATCH_AFTER = 1.0
+_watching = []
+
+
+def _watch_if_long():
+    """Start the watcher (progress in the status bar, Esc cancels) once work has run a while; not
+    in background mode, where there are no events."""
+    if bpy.app.background or _watching or not _started or time.monotonic() - min(_started.values()) < WATCH_AFTER:
+        return
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            region = next((r for r in area.regions if r.type == 'WINDOW'), None)
+            if area.type == 'VIEW_3D' and region is not None:
+                try:
+                    with bpy.context.temp_override(window=window, area=area, region=region):
+                        bpy.ops.mbezier.watch_updates('INVOKE_DEFAULT')
+                except RuntimeError:
+                    pass                     # no watcher: the sidebar still shows progress and Cancel
+                return
+
+
+def long_work_text():
+    """The status bar's line while work runs in the worker thread."""
+    count = len(_started)
+    done = sum(PROGRESS.get(job_key, 0.0) for job_key in _started) / max(count, 1)
+    return f"Manifold Bézier: updating {count} curve{'s' if count != 1 else ''}, {done:.0%} · Esc cancels"
+
+
+class MBEZIER_OT_watch_updates(bpy.types.Operator):
+    bl_idname = "mbezier.watch_updates"
+    bl_label = "Watch Curve Updates"
+    bl_description = "Show how far long curve updates are in the status bar, and cancel them with Esc"
+    bl_options = {'INTERNAL'}
+
+    def invoke(self, context, event):
+        self.timer = context.window_manager.event_timer_add(0.2, window=context.window)
+        context.window_manager.modal_handler_add(self)
+        _watching.append(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        if event.type == 'ESC' and event.value == 'PRESS':
+            cancel_updates()
+            return self._end(context, {'CANCELLED'})
+        if not _started:
+            return self._end(context, {'FINISHED'})
+        if event.type == 'TIMER':
+            context.workspace.status_text_set(long_work_text())
+        return {'PASS_THROUGH'}
+
+    def _end(self, context, result):
+        context.window_manager.event_timer_remove(self.timer)
+        context.workspace.status_text_set(None)
+        _watching.remove(self)
+        return result
+
+
+class MBEZIER_OT_cancel_updates(bpy.types.Operator):
+    bl_idname = "mbezier.cancel_updates"
+    bl_label = "Cancel Updates"
+    bl_description = "Stop the curve updates under way; the curves keep their last shape"
+
+    def execute(self, context):
+        self.report({'INFO'}, f"{cancel_updates()} update(s) cancelled")
+        return {'FINISHED'}
+
+
+classes = (MBEZIER_OT_watch_updates, MBEZIER_OT_cancel_updates)
+
+
 @persistent
 def drop_updates(*_):
     """Undo, redo and loading a file change the curves under the worker: drop its results."""
     WORKER.supersede()
     _pending.clear()
+    _started.clear()
+    PROGRESS.clear()
 
 
 @persistent

@@ -2,13 +2,18 @@
 their mesh: the options of a curve and the operator that adds one, from vertices picked in Edit
 Mode, from empties or from the draw tool's clicks."""
 
+from itertools import count
+from types import SimpleNamespace
+
 import bpy
+import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty
 
 from .. import manifolds
 from ..manifolds.mesh import curves
 from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, to_local
 from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
+from . import live
 from .live import WORKER
 from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
@@ -119,11 +124,40 @@ class CurveOptions:
             layout.prop(self, name)
 
 
+def picked_controls(shape, indices, positions):
+    """Surface points of new control points, and a note when picked vertices could only be bound
+    to the nearest surface point. A picked vertex is the point Blender shows for it: its own
+    vertex of the evaluated mesh, where the modifiers keep the mesh's vertex numbers."""
+    renumbered = shape.geometry.renumbered_by
+    if indices is None:
+        return shape.kept(shape.nearest(positions)), ""
+    if renumbered is not None:
+        return shape.kept(shape.nearest(positions)), (
+            f"the picked vertices are bound to the nearest points of the surface: the {renumbered} modifier "
+            "renumbers the mesh's vertices, so Blender cannot tell which point of the surface each one is")
+    return shape.kept(shape.surface.at_vertices(indices, "picked vertices")), ""
+
+
+def creation_job(geometry, indices, positions, options, progress=None):
+    """The engine work of a new curve (for the worker thread too: no bpy in here): its shape,
+    control points, evaluated points and note."""
+    def work(should_stop):
+        shape = shape_for(geometry)
+        shape.surface.should_stop = should_stop
+        try:
+            controls, note = picked_controls(shape, indices, positions)
+            points, _, _ = evaluate(shape.surface, controls, options, progress)
+        finally:
+            shape.surface.should_stop = None
+        return shape, controls, points, note
+    return work
+
+
 class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
-    """Add a Bézier curve on the active mesh's surface: through the vertices selected one by one in
-    Edit Mode, or the selected empties (sorted by name)"""
     bl_idname = "mbezier.add_mesh_curve"
     bl_label = "Curve on Mesh"
+    bl_description = ("Add a Bézier curve on the active mesh's surface: through the vertices selected one by one "
+                      "in Edit Mode, or the selected empties (in the order of their names)")
     bl_options = {'REGISTER', 'UNDO'}
 
     picked: CollectionProperty(type=MBEZIER_PG_picked_point, options={'HIDDEN', 'SKIP_SAVE'})
@@ -145,39 +179,35 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         raise manifolds.ManifoldError("no control points: select vertices one by one in Edit Mode, or two or "
                                       "more empties, or use Draw Curve on Mesh")
 
-    @staticmethod
-    def _controls(shape, indices, positions):
-        """Surface points of the control points, and a note when picked vertices could only be
-        bound to the nearest surface point. A picked vertex is the point Blender shows for it: its
-        own vertex of the evaluated mesh, where the modifiers keep the mesh's vertex numbers."""
-        renumbered = shape.geometry.renumbered_by
-        if indices is None:
-            return shape.kept(shape.nearest(positions)), ""
-        if renumbered is not None:
-            return shape.kept(shape.nearest(positions)), (
-                f"the picked vertices are bound to the nearest points of the surface: the {renumbered} modifier "
-                "renumbers the mesh's vertices, so Blender cannot tell which point of the surface each one is")
-        return shape.kept(shape.surface.at_vertices(indices, "picked vertices")), ""
-
-    def execute(self, context):
+    def _prepare(self, context):
+        """Read what the new curve is made from, on the main thread: the options (with the
+        preferences and sizes), the control points' sources, the mesh as Object Mode shows it (a
+        mesh in Edit Mode leaves it). Returns the engine work."""
         self.apply_preferences(context)
         mesh_obj = context.active_object
-        was_editing = mesh_obj.mode == 'EDIT'
-        try:
-            indices, positions, source = self._sources(context, mesh_obj)
-            if was_editing:
-                bpy.ops.object.mode_set(mode='OBJECT')   # the surface with every modifier, as the artist sees it
-            geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
-            with WORKER.engine():
-                shape = shape_for(geometry)
-                self.apply_sizes(context, shape.surface.scale)
-                controls, note = self._controls(shape, indices, positions)
-                points, _, _ = evaluate(shape.surface, controls, self)
-        except manifolds.ManifoldError as error:
-            if was_editing and mesh_obj.mode != 'EDIT':
-                bpy.ops.object.mode_set(mode='EDIT')     # as it was
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
+        self.was_editing = mesh_obj.mode == 'EDIT'
+        indices, positions, self.source = self._sources(context, mesh_obj)
+        if self.was_editing:
+            bpy.ops.object.mode_set(mode='OBJECT')       # the surface with every modifier, as the artist sees it
+        geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
+        self.apply_sizes(context, float(np.linalg.norm(geometry.vertices.max(axis=0) - geometry.vertices.min(axis=0))))
+        self.mesh_name = mesh_obj.name
+        options = SimpleNamespace(**{name: getattr(self, name) for name in CURVE_OPTIONS})
+        return geometry, indices, positions, options
+
+    def _failed(self, context, message):
+        mesh_obj = bpy.data.objects.get(self.mesh_name) if getattr(self, "mesh_name", None) else None
+        if getattr(self, "was_editing", False) and mesh_obj is not None and mesh_obj.mode != 'EDIT':
+            context.view_layer.objects.active = mesh_obj
+            bpy.ops.object.mode_set(mode='EDIT')         # as it was
+        self.report({'ERROR'}, message)
+        return {'CANCELLED'}
+
+    def _make(self, context, made):
+        shape, controls, points, note = made
+        mesh_obj = bpy.data.objects.get(self.mesh_name)
+        if mesh_obj is None:
+            return self._failed(context, f"the mesh {self.mesh_name!r} is gone")
         obj = new_curve_object(context, f"{mesh_obj.name} Curve", self.bevel_depth)
         settings = obj.manifold_bezier
         with updates_suspended(settings):
@@ -187,8 +217,60 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
                 setattr(settings, name, getattr(self, name))
             settings.note = note
         keep_curve(obj, shape, controls, points)
-        self.report({'INFO'}, f"Curve of {len(points)} points on {mesh_obj.name} from {source}")
+        self.report({'INFO'}, f"Curve of {len(points)} points on {mesh_obj.name} from {self.source}")
         return {'FINISHED'}
+
+    def execute(self, context):
+        try:
+            work = creation_job(*self._prepare(context))
+            with WORKER.engine():
+                made = work(lambda: False)
+        except manifolds.ManifoldError as error:
+            return self._failed(context, str(error))
+        return self._make(context, made)
+
+    def invoke(self, context, event):
+        """Interactively the curve is made in the worker thread: progress in the status bar, and
+        Esc cancels (in background mode, at once)."""
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            geometry, indices, positions, options = self._prepare(context)
+        except manifolds.ManifoldError as error:
+            return self._failed(context, str(error))
+        self.job = ("new curve", next(_creations))
+        live.submit(self.job, creation_job(geometry, indices, positions, options, live.reporter(self.job)))
+        self.timer = context.window_manager.event_timer_add(0.1, window=context.window)
+        context.window_manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        if event.type == 'ESC' and event.value == 'PRESS':
+            WORKER.supersede(self.job)
+            self._end(context)
+            return self._failed(context, "cancelled: no curve made")
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}                       # the view still navigates meanwhile
+        live.apply_finished()
+        made = live.made.pop(self.job, None)
+        if made is None:
+            if not WORKER.pending(self.job):             # dropped (an undo, a file loaded)
+                self._end(context)
+                return {'CANCELLED'}
+            context.workspace.status_text_set(
+                f"Making the curve on {self.mesh_name}: {live.PROGRESS.get(self.job, 0.0):.0%} · Esc cancels")
+            return {'RUNNING_MODAL'}
+        self._end(context)
+        if isinstance(made, Exception):
+            return self._failed(context, str(made) if isinstance(made, manifolds.ManifoldError) else repr(made))
+        return self._make(context, made)
+
+    def _end(self, context):
+        context.window_manager.event_timer_remove(self.timer)
+        context.workspace.status_text_set(None)
+
+
+_creations = count(1)
 
 
 classes = (MBEZIER_PG_picked_point, MBEZIER_OT_add_mesh_curve)

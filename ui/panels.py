@@ -76,7 +76,9 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
         if settings.kind == 'MESH' and live.updating(obj):
-            layout.label(text="Updating…", icon='TIME')
+            row = layout.row()
+            row.label(text=f"Updating… {live.progress_of(obj):.0%}", icon='TIME')
+            row.operator("mbezier.cancel_updates", text="Cancel", icon='CANCEL')
         if settings.status:
             paragraph(layout, context, settings.status, 'ERROR')
         if settings.note:

@@ -134,8 +134,9 @@ def bind(surface, positions, points=None, tolerance=None):
 
 
 def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degree=3, cyclic=False,
-                   evaluation="DIRECT", samples=64, depth=6, offset=0.0):
-    """A curve on the surface from control surface points (k, 4).
+                   evaluation="DIRECT", samples=64, depth=6, offset=0.0, progress=None):
+    """A curve on the surface from control surface points (k, 4); `progress(fraction)` hears how
+    far a long evaluation is (splines.evaluate).
 
     Returns (positions (K, 3) lifted by `offset` along the smooth normal, surface points (K, 4),
     control polygon positions (S, n + 1, 3) as used, with C¹ handles mirrored)."""
@@ -148,7 +149,7 @@ def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degr
         raise ManifoldError(INTERPOLATE_NEEDS)
     segments = splines.spline_segments(surface, controls, layout, degree, cyclic)
     try:
-        points = splines.evaluate(phi, segments, evaluation, samples, depth)
+        points = splines.evaluate(phi, segments, evaluation, samples, depth, progress)
     except ManifoldError as error:
         if geodesic == "TANGENT_PROJECTION" and "tangent projection:" in str(error):
             raise ManifoldError(TANGENT_PROJECTION_FAILED) from None
