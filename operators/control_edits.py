@@ -17,7 +17,7 @@ class ControlEdit:
     → new surface points), kept with the curve it makes; on errors a report, and the curve as it was."""
     bl_options = {'REGISTER', 'UNDO'}
 
-    index: IntProperty(name="Index", default=0, min=0)
+    index: IntProperty(name="Index", default=0, min=0, description="Which control point (p0 is the first)")
 
     @classmethod
     def poll(cls, context):
@@ -49,8 +49,8 @@ class ControlEdit:
 
 
 class MBEZIER_OT_insert_control(ControlEdit, bpy.types.Operator):
-    """Insert control points after this one: in a chain, split its segment in two by de Casteljau
-    subdivision; in one curve, add the geodesic midpoint to the next point"""
+    bl_description = ("Insert control points after this one: in a chain, split its segment in two (the curve keeps "
+                      "its shape); in one curve, add the point halfway to the next one")
     bl_idname = "mbezier.insert_control"
     bl_label = "Insert Control Point"
 
@@ -59,7 +59,7 @@ class MBEZIER_OT_insert_control(ControlEdit, bpy.types.Operator):
 
 
 class MBEZIER_OT_delete_control(ControlEdit, bpy.types.Operator):
-    """Delete this control point (in a chain, the segment's points after it, so the chain stays whole)"""
+    bl_description = "Delete this control point (in a chain, the segment's points after it, so the chain stays whole)"
     bl_idname = "mbezier.delete_control"
     bl_label = "Delete Control Point"
 
@@ -69,7 +69,8 @@ class MBEZIER_OT_delete_control(ControlEdit, bpy.types.Operator):
 
 
 class MBEZIER_OT_rebuild_curve(bpy.types.Operator):
-    """Re-evaluate the active Manifold Bézier curve from its stored settings (changes made to its points by hand are dropped)"""
+    bl_description = ("Work the active Manifold Bézier curve out again from its settings (changes made to its points "
+                      "by hand are dropped)")
     bl_idname = "mbezier.rebuild_curve"
     bl_label = "Rebuild Curve"
     bl_options = {'REGISTER', 'UNDO'}

@@ -52,6 +52,15 @@ def draw_evaluation(layout, owner, geodesic_name="geodesic", evaluation_name="ev
         row.prop_enum(owner, evaluation_name, choice)
 
 
+def ui_layout(operator):
+    """An operator's UI layout in draw(): its option `layout` (the spline layout) hides the
+    attribute, as Blender looks an operator's options up first."""
+    try:
+        return bpy.types.bpy_struct.__getattribute__(operator, "layout")
+    except TypeError:                                    # not a Blender struct (a test's stand-in)
+        return operator.layout
+
+
 #: Bevel Depth of new curves on meshes, as a fraction of the mesh's size, without preferences.
 BEVEL_FRACTION = 0.004
 
@@ -112,16 +121,16 @@ class CurveOptions:
             self.offset = self.bevel_depth if on_surface else 0.0
 
     def draw(self, context):
-        layout = self.layout
+        layout, options = ui_layout(self), self.properties
         layout.use_property_split = True
-        layout.prop(self, "geodesic")
-        draw_evaluation(layout, self)
-        layout.prop(self, "depth" if self.evaluation == 'SUBDIVISION' else "samples")
-        layout.prop(self, "layout")
-        if self.layout != 'SINGLE':
-            layout.prop(self, "degree")
+        layout.prop(options, "geodesic")
+        draw_evaluation(layout, options)
+        layout.prop(options, "depth" if options.evaluation == 'SUBDIVISION' else "samples")
+        layout.prop(options, "layout")
+        if options.layout != 'SINGLE':
+            layout.prop(options, "degree")
         for name in ("cyclic", "offset", "bevel_depth"):
-            layout.prop(self, name)
+            layout.prop(options, name)
 
 
 def picked_controls(shape, indices, positions):

@@ -13,17 +13,20 @@ from .blender_io import (addon_preferences, checked_values, new_curve_object, ob
 SPHERE = manifolds.Sphere(2)
 
 SEGMENT_ITEMS = (
-    ('GEODESIC', "Geodesic", "Great-circle arcs from the sphere's exp and log (Example 15)"),
+    ('GEODESIC', "Geodesic", "Great-circle arcs, the shortest way round the sphere (Example 15)"),
     ('TANGENT_PROJECTION', "Tangent Projection",
-     "Project onto the tangent plane and back (Example 15): the same arcs, reparametrised; "
-     "control points must stay within 90° of each other"),
+     "A step in the tangent plane, dropped back onto the sphere (Example 15): the same arcs at another pace; "
+     "neighbouring control points must be less than 90° apart"),
     ('STEREOGRAPHIC', "Stereographic",
-     "Straight lines in the stereographic plane (Example 12): a rational curve; avoid the north pole"),
+     "Straight lines in the stereographic plane, mapped onto the sphere (Example 12): a rational curve; keep it "
+     "away from the north pole"),
 )
 EVALUATION_ITEMS = (
-    ('DIRECT', "Direct", "The de Casteljau algorithm at every sample (Definition 2)"),
-    ('SUBDIVISION', "Subdivision", "Recursive de Casteljau subdivision at 1/2, 2^depth + 1 points"),
-    ('INTERPOLATE', "Interpolate", "Aitken's variant: the curve passes through every control point"),
+    ('DIRECT', "Direct", "The curve's points at evenly spaced parameters, each by the de Casteljau algorithm "
+                         "(Definition 2)"),
+    ('SUBDIVISION', "Subdivision", "Halve the control polygon again and again (2^depth + 1 points per segment)"),
+    ('INTERPOLATE', "Interpolate", "A curve through every control point (Aitken's variant); on meshes it needs the "
+                                   "Straightest geodesic, which goes on past its end points"),
 )
 
 # Four directions whose neighbours are under 90° apart, so that every segment type is defined.
@@ -76,17 +79,23 @@ def rebuild(obj):
 
 
 class MBEZIER_OT_add_sphere_curve(bpy.types.Operator):
-    """Add a Bézier curve on the sphere from the selected empties' directions, or from default points"""
     bl_idname = "mbezier.add_sphere_curve"
     bl_label = "Sphere Bézier Curve"
+    bl_description = "Add a Bézier curve on a sphere, from the directions of the selected empties or from default points"
     bl_options = {'REGISTER', 'UNDO'}
 
-    segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC')
-    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT')
-    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000)
-    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16)
-    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE')
-    bevel_depth: FloatProperty(name="Bevel Depth", default=0.01, min=0.0, subtype='DISTANCE')
+    segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC',
+                          description="How the curve goes from point to point on the sphere")
+    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT',
+                             description="How the points of the curve are found")
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000,
+                         description="Points along the curve (Direct and Interpolate)")
+    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16,
+                       description="How many times the control polygon is halved: 2^depth + 1 points")
+    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE',
+                          description="Radius of the sphere round the world origin")
+    bevel_depth: FloatProperty(name="Bevel Depth", default=0.01, min=0.0, subtype='DISTANCE',
+                               description="Radius of the tube drawn along the curve (new curves: 1% of the sphere's)")
     use_empties: BoolProperty(name="From Selected Empties", default=True,
                               description="Use the directions of the selected empties (sorted by name) "
                                           "as control points; otherwise the default points")

@@ -148,14 +148,14 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
         return self.ruling_points, (self.tangent_start, self.tangent_end)
 
     def draw(self, context):
-        layout = self.layout
+        layout, options = self.layout, self.properties
         layout.use_property_split = True
-        canal = self.kind == 'CANAL'
+        canal = options.kind == 'CANAL'
         names = (("kind", "samples", "sides", "radius", "caps", "use_directions", "along_curve") if canal else
-                 ("kind", "samples", "ruling_points") + (("s_min", "s_max") if self.kind == 'RULED' else
+                 ("kind", "samples", "ruling_points") + (("s_min", "s_max") if options.kind == 'RULED' else
                                                          ("tangent_start", "tangent_end")))
         for name in names + ("use_empties",):
-            layout.prop(self, name)
+            layout.prop(options, name)
 
     def execute(self, context):
         spine_object = context.active_object if self.along_curve else None

@@ -4,13 +4,16 @@ running viewport tool, drawn as polylines (nothing in background mode, where the
 import bpy
 
 from ..operators import draw_tool
-from ..operators.blender_io import read_vectors, to_world
+from ..operators.blender_io import addon_preferences, read_vectors, to_world
 from ..operators.curve_state import active_mesh_curve
 
 
 def overlay_polylines(context):
     """World-space polylines the viewport overlay draws: the active curve's control points on its
-    mesh, and the points of every running viewport tool."""
+    mesh, and the points of every running viewport tool; none when the preference is off."""
+    preferences = addon_preferences(context)
+    if preferences is not None and not preferences.show_control_polygon:
+        return []
     lines = [session.world_points() for session in draw_tool.running]
     obj = active_mesh_curve(context)
     edited = any(getattr(session, "curve", None) == obj for session in draw_tool.running)

@@ -5,6 +5,7 @@ import textwrap
 import bpy
 
 from ..operators import live
+from ..operators.blender_io import addon_preferences
 from ..operators.mesh_curves import draw_evaluation
 
 
@@ -33,6 +34,11 @@ def managed(context, object_type, settings_name):
 
 class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
     bl_label = "Manifold Bézier"
+
+    def draw_header(self, context):
+        preferences = addon_preferences(context)
+        if preferences is not None:
+            self.layout.prop(preferences, "show_control_polygon", text="", icon='OVERLAY')
 
     def draw(self, context):
         layout = self.layout

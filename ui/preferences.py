@@ -30,6 +30,9 @@ class MBezierPreferences(bpy.types.AddonPreferences):
     default_bevel_fraction: FloatProperty(name="Tube Thickness", default=BEVEL_FRACTION, min=0.0, soft_max=0.05,
                                           precision=4, description="Bevel Depth of new curves on meshes, as a "
                                           "fraction of the mesh's size (the diagonal of its bounds in the world)")
+    show_control_polygon: BoolProperty(name="Show Control Polygons", default=True,
+                                       description="Draw the active curve's control points and the points being "
+                                                   "placed by the viewport tools over the 3D viewport")
     default_on_surface: BoolProperty(name="Rest Tubes on the Surface", default=True,
                                      description="Lift new curves on meshes by their Bevel Depth, so that the tube "
                                                  "sits on the surface instead of half inside it")
@@ -43,6 +46,8 @@ class MBezierPreferences(bpy.types.AddonPreferences):
         draw_evaluation(layout, self, "default_geodesic", "default_mesh_evaluation", "Evaluation on Meshes")
         layout.prop(self, "default_bevel_fraction")
         layout.prop(self, "default_on_surface")
+        layout.label(text="Viewport")
+        layout.prop(self, "show_control_polygon")
 
 
 classes = (MBezierPreferences,)

@@ -61,26 +61,36 @@ class MBEZIER_PG_control_point(bpy.types.PropertyGroup):
 class MBEZIER_PG_curve(bpy.types.PropertyGroup):
     kind: EnumProperty(name="Kind", items=(
         ('NONE', "None", "Not a Manifold Bézier curve"),
-        ('SPHERE', "Sphere", "A Bézier curve on the sphere S²"),
+        ('SPHERE', "Sphere", "A Bézier curve on a sphere"),
         ('MESH', "Mesh", "A Bézier curve on the surface of a mesh"),
-    ), default='NONE')
+    ), default='NONE', description="What kind of Manifold Bézier curve this object is")
     mesh: PointerProperty(name="Mesh", type=bpy.types.Object, update=_rebuild,
                           poll=lambda self, obj: obj.type == 'MESH',
                           description="The mesh whose surface the curve lies on")
     geodesic: EnumProperty(name="Geodesic", items=mesh_curves.GEODESIC_ITEMS, default='SHORTEST',
                            update=_geodesic_changed,
                            description="How each step of the construction goes from point to point over the surface")
-    layout: EnumProperty(name="Layout", items=mesh_curves.LAYOUT_ITEMS, default='SINGLE', update=_rebuild)
-    degree: IntProperty(name="Segment Degree", default=3, min=1, max=12, update=_rebuild)
-    cyclic: BoolProperty(name="Closed", default=False, update=_rebuild)
+    layout: EnumProperty(name="Layout", items=mesh_curves.LAYOUT_ITEMS, default='SINGLE', update=_rebuild,
+                         description="One curve through all the control points, or a chain of segments")
+    degree: IntProperty(name="Segment Degree", default=3, min=1, max=12, update=_rebuild,
+                        description="Degree of each segment of a chain (3: cubic, four points per segment)")
+    cyclic: BoolProperty(name="Closed", default=False, update=_rebuild,
+                         description="Close the curve back to its first point")
     offset: FloatProperty(name="Normal Offset", default=0.0, subtype='DISTANCE', soft_min=-1.0, soft_max=1.0,
-                          update=_rebuild, description="Lift the curve off the surface along its smooth normal")
-    segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC', update=_rebuild)
-    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT', update=_rebuild)
-    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild)
-    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16, update=_rebuild)
-    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE', update=_rebuild)
-    controls: CollectionProperty(type=MBEZIER_PG_control_point)
+                          update=_rebuild, description="Lift the curve off the surface along its smooth normal, in "
+                                                       "world units (by the Bevel Depth, the tube rests on the surface)")
+    segment: EnumProperty(name="Segment", items=SEGMENT_ITEMS, default='GEODESIC', update=_rebuild,
+                          description="How a sphere curve goes from point to point")
+    evaluation: EnumProperty(name="Evaluation", items=EVALUATION_ITEMS, default='DIRECT', update=_rebuild,
+                             description="How the points of the curve are found")
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild,
+                         description="Points along each Bézier segment (Direct and Interpolate)")
+    depth: IntProperty(name="Subdivision Depth", default=6, min=0, max=16, update=_rebuild,
+                       description="How many times the control polygon is halved: 2^depth + 1 points per segment")
+    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE', update=_rebuild,
+                          description="Radius of the sphere a sphere curve lies on")
+    controls: CollectionProperty(type=MBEZIER_PG_control_point, name="Control Points",
+                                 description="The curve's control points, in order")
     mirror: EnumProperty(name="Mirror", options={'ENUM_FLAG'}, default=set(), update=_mirror_changed,
                          items=(('X', "X", "Keep a twin curve mirrored across the mesh's own X plane"),
                                 ('Y', "Y", "Keep a twin curve mirrored across the mesh's own Y plane"),
@@ -105,7 +115,8 @@ _rebuild_surface = _rebuilder("manifold_bezier_surface", surfaces.rebuild)
 
 
 class MBEZIER_PG_surface_control(bpy.types.PropertyGroup):
-    co: FloatVectorProperty(name="Position", size=3, subtype='TRANSLATION', update=_rebuild_surface)
+    co: FloatVectorProperty(name="Position", size=3, subtype='TRANSLATION', update=_rebuild_surface,
+                            description="Where the control point is (a canal centre, or a point of the ruled curve)")
     direction: FloatVectorProperty(name="Direction", size=3, subtype='XYZ', default=(0.0, 0.0, 1.0),
                                    update=_rebuild_surface,
                                    description="Ruling direction, or canal circle normal")
@@ -117,15 +128,24 @@ class MBEZIER_PG_surface_control(bpy.types.PropertyGroup):
 
 class MBEZIER_PG_surface(bpy.types.PropertyGroup):
     kind: EnumProperty(name="Kind", items=(('NONE', "None", "Not a Manifold Bézier surface"),)
-                       + surfaces.KIND_ITEMS, default='NONE')
-    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild_surface)
-    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096, update=_rebuild_surface)
-    radius: FloatProperty(name="Radius", default=0.3, min=1e-6, subtype='DISTANCE', update=_rebuild_surface)
-    caps: BoolProperty(name="End Caps", default=True, update=_rebuild_surface)
-    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE', update=_rebuild_surface)
-    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE', update=_rebuild_surface)
-    use_directions: BoolProperty(name="Use Empty Orientation", default=False, update=_rebuild_surface)
-    controls: CollectionProperty(type=MBEZIER_PG_surface_control)
+                       + surfaces.KIND_ITEMS, default='NONE', description="Which surface this mesh is")
+    samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000, update=_rebuild_surface,
+                         description="Cross-sections along the curve")
+    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096, update=_rebuild_surface,
+                       description="Vertices around each circle of a canal surface, or along each straight ruling")
+    radius: FloatProperty(name="Radius", default=0.3, min=1e-6, subtype='DISTANCE', update=_rebuild_surface,
+                          description="Canal radius, times each control point's scale")
+    caps: BoolProperty(name="End Caps", default=True, update=_rebuild_surface,
+                       description="Close the ends of a canal tube with flat faces")
+    s_min: FloatProperty(name="Ruling Start", default=-0.5, subtype='DISTANCE', update=_rebuild_surface,
+                         description="Where each ruling starts, along its direction from the curve")
+    s_max: FloatProperty(name="Ruling End", default=0.5, subtype='DISTANCE', update=_rebuild_surface,
+                         description="Where each ruling ends, along its direction from the curve")
+    use_directions: BoolProperty(name="Use Empty Orientation", default=False, update=_rebuild_surface,
+                                 description="Canal circle normals from the empties' Z axes instead of the spine's "
+                                             "direction")
+    controls: CollectionProperty(type=MBEZIER_PG_surface_control, name="Control Points",
+                                 description="The surface's control points, in order")
     spine: PointerProperty(name="Spine Curve", type=bpy.types.Object, update=_rebuild_surface,
                            description="A Curve object the canal surface runs along (instead of the control points)")
     developability: FloatProperty(name="Developability",

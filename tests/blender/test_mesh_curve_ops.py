@@ -357,6 +357,13 @@ def test_overlay_shows_the_active_curves_control_points(torus):
     bpy.context.view_layer.update()
     (line,) = extension("ui.overlay").overlay_polylines(bpy.context)
     assert np.abs(line - (stored_positions(obj) + (0, 2, 0))).max() < 1e-6
+    # the toggle (in the panel's header and the preferences) hides them
+    preferences = bpy.context.preferences.addons[sandbox.MODULE].preferences
+    preferences.show_control_polygon = False
+    try:
+        assert extension("ui.overlay").overlay_polylines(bpy.context) == []
+    finally:
+        preferences.show_control_polygon = True
 
 
 TUBE_RADIUS, TUBE_SIDES = 0.03, 8
