@@ -111,7 +111,7 @@ class MBEZIER_OT_add_surface(bpy.types.Operator):
     kind: EnumProperty(name="Kind", items=KIND_ITEMS, default='CANAL', description="Which surface to make")
     samples: IntProperty(name="Samples", default=64, min=2, soft_max=1024, max=100000,
                          description="Cross-sections along the curve")
-    sides: IntProperty(name="Sides", default=32, min=3, soft_max=256, max=4096,
+    sides: IntProperty(name="Sides", default=32, min=2, soft_max=256, max=4096,
                        description="Vertices around each circle of a canal surface")
     ruling_points: IntProperty(name="Points Along Rulings", default=2, min=2, soft_max=64, max=4096,
                                description="Vertices along each straight ruling (two make it; more only add "
