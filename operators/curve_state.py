@@ -27,8 +27,13 @@ HAND_EDITED = ("the curve's points were changed by hand (or another curve was jo
 
 def checked_options(settings):
     """The curve's options, each checked as the panel checks what is typed (a value from a file may
-    be anything): one out of range falls back to its default, said in the curve's note."""
-    checked_values(settings, CURVE_OPTIONS)
+    be anything): one out of range falls back to its default, and an evaluation the geodesic
+    cannot serve (Interpolate with Shortest, from an older file) to Direct, said in the note."""
+    notes = checked_values(settings, CURVE_OPTIONS)
+    if settings.evaluation not in curves.evaluations_for(settings.geodesic):
+        with updates_suspended(settings):
+            settings.evaluation = 'DIRECT'
+        settings.note = "; ".join(notes + [f"{curves.INTERPOLATE_NEEDS.split(':')[0]}: the evaluation is Direct now"])
     return SimpleNamespace(**{name: getattr(settings, name) for name in CURVE_OPTIONS})
 
 

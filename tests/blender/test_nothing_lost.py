@@ -189,20 +189,23 @@ def test_edits_by_hand_and_joined_splines_are_kept_and_said(torus):
 
 
 def test_values_from_a_file_are_checked_as_typed_values_are(torus, tmp_path):
-    """A file with a subdivision depth of 24, 2³¹ − 1 samples, a NaN offset and a curve saved in
-    the middle of an update: each value falls back to its default, says so in the note, and the
-    curves update (at once, not for minutes)."""
+    """A file with a subdivision depth of 24, 2³¹ − 1 samples, a NaN offset, a curve saved in the
+    middle of an update and one pairing Interpolate with Shortest: each value falls back to its
+    default (the pair to Direct), says so in the note, and the curves update (at once, not for
+    minutes)."""
     deep = ring_curve(torus, evaluation='SUBDIVISION', depth=3)
     dense = ring_curve(torus)
     deep.manifold_bezier["depth"] = 24
     dense.manifold_bezier["samples"] = 2 ** 31 - 1
     dense.manifold_bezier["offset"] = float("nan")
     dense.manifold_bezier["building"] = 1
-    names = deep.name, dense.name
+    paired = ring_curve(torus, geodesic='STRAIGHTEST', evaluation='INTERPOLATE')
+    paired.manifold_bezier["geodesic"] = 0                   # Shortest, as older files may pair them
+    names = deep.name, dense.name, paired.name
     path = os.path.join(tmp_path, "bad values.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
-    deep, dense = (bpy.data.objects[name] for name in names)
+    deep, dense, paired = (bpy.data.objects[name] for name in names)
     assert not dense.manifold_bezier.building and "saved in the middle" in dense.manifold_bezier.note
     bpy.data.objects["Torus"].modifiers.new("Displace", 'DISPLACE').strength = 0.1
     bpy.context.view_layer.update()
@@ -212,6 +215,9 @@ def test_values_from_a_file_are_checked_as_typed_values_are(torus, tmp_path):
     assert settings.samples == 64 and settings.offset == 0.0 and settings.status == ""
     assert "Samples was 2147483647" in settings.note and "Normal Offset was nan" in settings.note
     assert len(curve_points(dense)) == 64 and np.all(np.isfinite(curve_points(dense)))
+    settings = paired.manifold_bezier
+    assert settings.geodesic == 'SHORTEST' and settings.evaluation == 'DIRECT' and settings.status == ""
+    assert "Interpolate needs a geodesic that goes on past its end points" in settings.note
 
 
 def test_surface_and_sphere_curve_values_from_a_file_are_checked(scene, tmp_path):
