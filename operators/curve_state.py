@@ -110,6 +110,19 @@ def place_on(obj, mesh_obj, stretch):
         obj.matrix_basis = Matrix.Identity(4)
 
 
+def store_controls(obj, shape, controls):
+    """Keep surface points (k, 4) as the curve's control points: their bindings on this shape's
+    connectivity and their positions in the mesh's own space."""
+    settings = obj.manifold_bezier
+    triangles, barycentric = shape.stored(controls)
+    geometry = shape.geometry
+    with updates_suspended(settings):
+        write_vectors(settings.controls, geometry.to_local(shape.surface.positions(controls)))
+        settings.controls.foreach_set("barycentric", barycentric.ravel())
+        settings.controls.foreach_set("triangle", triangles.astype(np.int32))
+        settings.bound_to = geometry.connectivity
+
+
 def keep_curve(obj, shape, controls, positions, force=False):
     """Keep surface points (k, 4) as the curve's control points, with their positions, and the
     evaluated polyline (in the mesh's world shape) as its shape. Unless `force`, a curve changed by
@@ -121,13 +134,9 @@ def keep_curve(obj, shape, controls, positions, force=False):
     if not force and hand_edited(obj):
         settings.status = HAND_EDITED
         return False
-    triangles, barycentric = shape.stored(controls)
+    store_controls(obj, shape, controls)
     geometry = shape.geometry
     with updates_suspended(settings):
-        write_vectors(settings.controls, geometry.to_local(shape.surface.positions(controls)))
-        settings.controls.foreach_set("barycentric", barycentric.ravel())
-        settings.controls.foreach_set("triangle", triangles.astype(np.int32))
-        settings.bound_to = geometry.connectivity
         settings.built_from = geometry.fingerprint
     cyclic = settings.cyclic
     write_polyline(obj.data, positions[:-1] if cyclic and len(positions) > 2 else positions, cyclic)

@@ -7,9 +7,10 @@ import bpy
 from .. import manifolds
 from ..manifolds import splines
 from ..manifolds.mesh import curves
-from .curve_state import active_mesh_curve, bind_controls, checked_options, evaluate, keep_curve, stored_controls
+from .curve_state import (active_mesh_curve, bind_controls, checked_options, evaluate, keep_curve, store_controls,
+                          stored_controls)
 from .draw_tool import SurfacePicker, ViewportTool
-from .live import WORKER, key
+from .live import WORKER, key, rebuild_later
 
 
 class EditSession(SurfacePicker):
@@ -82,14 +83,19 @@ class EditSession(SurfacePicker):
         return index if self.apply(self.shape.kept(inserted)) else -1
 
     def drag(self, index, origin, direction):
+        """Move a control point to where the ray meets the surface; the curve follows through the
+        live-update path (the worker thread, newest drag first), so a heavy mesh keeps the
+        viewport responsive."""
         point = self.hit(origin, direction)
         if point is not None and 0 <= index < len(self.controls):
             self.controls = self.controls.copy()
             self.controls[index] = self.shape.kept(point[None])[0]
             self.moved = True
+            store_controls(self.curve, self.shape, self.controls)
+            rebuild_later(self.curve, geometry=self.shape.geometry)
 
     def release(self):
-        """After a drag, the curve is rebuilt through the moved point."""
+        """After a drag, the curve is rebuilt through the moved point at once."""
         if self.moved:
             self.moved = False
             self.apply(self.controls)

@@ -120,8 +120,14 @@ def test_dragging_a_control_point_moves_it_over_the_surface(torus, edited):
     index = session.press(*above(start))
     assert index == 1
     target = np.array([-0.2, 1.268, 0.225])
+    before = curve_points(curve).copy()
     session.drag(index, *above(target))
+    # the curve follows during the drag (in background mode the live update is made at once)
+    assert np.linalg.norm(stored_positions(curve)[1][:2] - target[:2]) < 1e-3
+    follows = curve_points(curve).copy()
+    assert np.abs(follows - before).max() > 0.01
     session.release()
+    assert np.abs(curve_points(curve) - follows).max() < 1e-9
     moved = stored_positions(curve)[1]
     surface = evaluated_surface(torus)
     assert surface.closest_points(moved[None])[1][0] < 1e-6
