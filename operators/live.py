@@ -8,7 +8,9 @@ thread (`rebuild_later` → `curve_job` → `apply_finished`), or at once (`rebu
 and in background mode. Work is keyed by the curve object's session_uid, which survives renames
 and is never reused, and the newest request for a curve is the only one whose result is kept.
 The same handler tidies after Blender's own operators: a converted curve is no longer live, a
-deleted or joined mesh is let go of, and linked duplicates get their own curve data."""
+deleted or joined mesh is let go of, and linked duplicates get their own curve data. Work in the
+worker reports how far it is (PROGRESS), and can be cancelled (`cancel_updates`: the panel's
+Cancel, and Esc in the watcher that long work starts)."""
 
 import time
 
