@@ -74,14 +74,16 @@ def main(argv=None):
     parser.add_argument("--levels", nargs="+", type=int, default=[5, 6, 8])
     args = parser.parse_args(argv)
     sandbox.enable()
-    mesh_curves = extension("operators.mesh_curves")
+    reading = extension("operators.mesh_reading")
+    state = extension("operators.curve_state")
+    live = extension("operators.live")
     curves = extension("manifolds.mesh.curves")
     print("| mesh | update | seconds |")
     print("|---|---|---:|")
     for level in args.levels:
         sandbox.fresh_scene()
-        mesh_curves._surfaces.clear()
-        mesh_curves.UPDATES_IN_WORKER = False
+        reading._surfaces.clear()
+        live.UPDATES_IN_WORKER = False
         obj, vertices = sculpt_object(level)
         name = f"sculpt {len(obj.data.polygons):,} tris"
         rng = np.random.default_rng(level)
@@ -100,27 +102,29 @@ def main(argv=None):
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
         row("a stroke on the far side: whole update", seconds)
         across = np.mean([p["co"] for p in picked[1:3]], axis=0)
-        surface_before = mesh_curves._surfaces[next(reversed(mesh_curves._surfaces))]
+        surface_before = reading._surfaces[next(reversed(reading._surfaces))].surface
         vertices = stroke(obj, vertices, across * np.linalg.norm(start) / np.linalg.norm(across))
         _, seconds = timed(bpy.context.view_layer.update)
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
         row("a stroke across the curve: whole update", seconds)
         depsgraph = bpy.context.evaluated_depsgraph_get()
-        read, seconds = timed(lambda: mesh_curves.read_mesh(obj, depsgraph))
+        read, seconds = timed(lambda: reading.read_geometry(obj, depsgraph))
         row("  read evaluated mesh", seconds)
-        _, seconds = timed(lambda: curves.fingerprint(read[0], read[1]))
+        _, seconds = timed(lambda: curves.fingerprint(read.vertices, read.triangles))
         row("  fingerprint", seconds)
         surface, seconds = timed(lambda: extension("manifolds.mesh").MeshSurface(
-            read[0], triangles=read[1], triangle_face=read[2], like=surface_before))
+            read.vertices, triangles=read.triangles, triangle_face=read.polygons, like=surface_before))
         row(f"  surface set-up after the stroke ({len(surface._recent[True])} of "
             f"{len(surface_before._recent[True])} paths kept)", seconds)
-        stored = mesh_curves.stored_controls(curve.manifold_bezier)
-        controls, seconds = timed(lambda: curves.bind(surface, stored[0] * 1.001, stored[1]))
+        stored = state.stored_controls(curve.manifold_bezier)
+        stored.moved[:] = True                  # rebound to the nearest points, as after a new topology
+        shape = reading.shape_for(read)
+        controls, seconds = timed(lambda: state.bind_controls(shape, stored))
         row("  rebind 4 control points", seconds)
-        _, seconds = timed(lambda: mesh_curves.evaluate(surface, controls, curve.manifold_bezier))
+        _, seconds = timed(lambda: state.evaluate(shape.surface, controls, curve.manifold_bezier))
         row("  evaluate the curve", seconds)
         fresh, seconds = timed(lambda: extension("manifolds.mesh").MeshSurface(
-            read[0], triangles=read[1], triangle_face=read[2]))
+            read.vertices, triangles=read.triangles, triangle_face=read.polygons))
         _, more = timed(lambda: fresh.shortest_paths)
         row("  (a fresh set-up of the same mesh)", seconds + more)
         moved = np.array(curve.manifold_bezier.controls[1].co) * 1.02 + 0.01
@@ -128,18 +132,18 @@ def main(argv=None):
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
         row("a moved control point (surface kept)", seconds)
 
-        mesh_curves.UPDATES_IN_WORKER = True
+        live.UPDATES_IN_WORKER = True
         vertices = stroke(obj, vertices, start, height=-0.02)
         _, seconds = timed(bpy.context.view_layer.update)
         row("in the worker thread: a stroke across, main thread busy", seconds)
         start_wait = time.perf_counter()
-        delays = main_thread_ticks(lambda: mesh_curves.updating(curve))
-        mesh_curves.apply_finished()
+        delays = main_thread_ticks(lambda: live.updating(curve))
+        live.apply_finished()
         row("  until the curve is kept", seconds + time.perf_counter() - start_wait)
         assert curve.manifold_bezier.status == "", curve.manifold_bezier.status
         row(f"  main-thread tick delay while it runs, median ({len(delays)} ticks)", float(np.median(delays)))
         row("  main-thread tick delay, max", float(delays.max()))
-        mesh_curves.UPDATES_IN_WORKER = None
+        live.UPDATES_IN_WORKER = None
 
 
 if __name__ == "__main__":

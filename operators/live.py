@@ -13,6 +13,7 @@ worker reports how far it is (PROGRESS), and can be cancelled (`cancel_updates`:
 Cancel, and Esc in the watcher that long work starts)."""
 
 import time
+from types import SimpleNamespace
 
 import bpy
 from bpy.app.handlers import persistent
@@ -130,14 +131,28 @@ def reporter(job_key):
     return lambda fraction: PROGRESS.__setitem__(job_key, fraction)
 
 
+#: The share of an update's progress bar that the fast first curve takes, before the exact one.
+FAST_SHARE = 0.1
+
+
 def curve_job(job_key, geometry, stored, options):
-    """The engine work of one curve update, for the worker thread: no bpy in here."""
+    """The engine work of one curve update, for the worker thread: no bpy in here. A curve by
+    Shortest geodesics is first made from Locally Shortest paths (fast, without the certificate)
+    and handed back early, so a stroke never waits for the exact curve that follows it."""
     def work(should_stop):
         shape = shape_for(geometry)
         shape.surface.should_stop = should_stop
+        report = reporter(job_key)
         try:
             controls = bind_controls(shape, stored)
-            positions, _, _ = evaluate(shape.surface, controls, options, reporter(job_key))
+            if options.geodesic == 'SHORTEST':
+                fast = SimpleNamespace(**{**vars(options), "geodesic": 'LOCALLY_SHORTEST'})
+                positions, _, _ = evaluate(shape.surface, controls, fast, lambda done: report(FAST_SHARE * done))
+                yield shape, controls, positions
+                positions, _, _ = evaluate(shape.surface, controls, options,
+                                           lambda done: report(FAST_SHARE + (1.0 - FAST_SHARE) * done))
+            else:
+                positions, _, _ = evaluate(shape.surface, controls, options, report)
         finally:
             shape.surface.should_stop = None
         return shape, controls, positions
@@ -151,10 +166,15 @@ def apply_finished():
     finished = WORKER.finished()
     objects = {key(obj): obj for obj in bpy.data.objects} if finished else {}
     for uid, result in finished:
-        _started.pop(uid, None)
-        PROGRESS.pop(uid, None)
+        early = isinstance(result, worker.Early)
+        if early:
+            result = result.value
+        else:
+            _started.pop(uid, None)
+            PROGRESS.pop(uid, None)
         if isinstance(uid, tuple):
-            made[uid] = result
+            if not early:
+                made[uid] = result
             continue
         obj = objects.get(uid)
         if not is_live(obj) or mesh_gone(obj):
@@ -163,8 +183,10 @@ def apply_finished():
             obj.manifold_bezier.status = str(result)
         elif isinstance(result, Exception):
             obj.manifold_bezier.status = f"the update failed: {result!r}"
-        else:
-            keep_curve(obj, *result)         # the depsgraph then reports it to surfaces along it
+        elif keep_curve(obj, *result) and early:   # the depsgraph then reports it to surfaces along it
+            settings = obj.manifold_bezier
+            with sphere_curves.updates_suspended(settings):
+                settings.built_from = ""     # not the exact curve yet: rebuilt if its update is dropped
     for window in bpy.context.window_manager.windows:
         for area in window.screen.areas:
             for region in area.regions if area.type == 'VIEW_3D' else ():

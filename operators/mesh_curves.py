@@ -18,15 +18,21 @@ from .live import WORKER
 from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
+# numbered, so that files keep their choice whatever the order shown
 GEODESIC_ITEMS = (
     ('SHORTEST', "Shortest", "The shortest path over the surface between neighbouring points, exact (Fig. 5 of "
-                             "the paper)"),
+                             "the paper). While you edit, the curve first shows Locally Shortest paths, then the "
+                             "exact ones", 0),
+    ('LOCALLY_SHORTEST', "Locally Shortest",
+     "A path that cannot be shortened by small changes, found fast from the last one, without checking that no "
+     "other route is shorter: for heavy sculpts. Where the surface is rough it may take a longer route round a "
+     "bump", 3),
     ('STRAIGHTEST', "Straightest", "Set off towards the next point and go straight over the surface, turning "
-                                   "neither way (Fig. 4); goes on past its end points, so it also serves Interpolate"),
+                                   "neither way (Fig. 4)", 1),
     ('TANGENT_PROJECTION', "Tangent Projection",
      "Fast approximation: a step in the tangent plane, dropped back onto the surface (Example 15). Works while "
      "neighbouring control points are close compared with how much the surface bends between them; otherwise "
-     "choose Straightest or Shortest"),
+     "choose Straightest or Shortest", 2),
 )
 LAYOUT_ITEMS = (
     ('SINGLE', "One Curve", "One Bézier curve through all the control points, of degree one less than their number"),
@@ -67,6 +73,8 @@ BEVEL_FRACTION = 0.004
 
 class MBEZIER_PG_picked_point(bpy.types.PropertyGroup):
     co: FloatVectorProperty(size=3, subtype='TRANSLATION', description="A picked point, in the mesh's own space")
+    vertex: IntProperty(default=-1, min=-1, description="The picked vertex of the mesh (its own point on the "
+                                                        "surface Blender shows), or -1 for the position `co`")
 
 
 def _geodesic_changed(self, context):
@@ -147,6 +155,24 @@ def picked_controls(shape, indices, positions):
     return shape.kept(shape.surface.at_vertices(indices, "picked vertices")), ""
 
 
+def picked_sources(picked, mesh_obj):
+    """(vertex indices or None, local positions (k, 3), what they are) of picked points: all
+    vertices of the mesh, or all positions."""
+    vertices = np.array([point.vertex for point in picked], dtype=np.int64)
+    if mesh_obj.mode == 'EDIT':
+        mesh_obj.update_from_editmode()                  # the vertices as they are in Edit Mode
+    if not (vertices >= 0).any():
+        return None, read_vectors(picked), f"{len(picked)} picked points"
+    if not (vertices >= 0).all():
+        raise manifolds.ManifoldError("picked points are either all vertices of the mesh or all positions, not both")
+    available = len(mesh_obj.data.vertices)
+    outside = vertices[vertices >= available]
+    if len(outside):
+        raise manifolds.ManifoldError(f"vertex {int(outside[0])} is not a vertex of {mesh_obj.name!r}, which has "
+                                      f"{available} (numbered from 0)")
+    return vertices, read_vectors(mesh_obj.data.vertices)[vertices], f"{len(vertices)} picked vertices"
+
+
 def creation_job(geometry, indices, positions, options, progress=None):
     """The engine work of a new curve (for the worker thread too: no bpy in here): its shape,
     control points, evaluated points and note."""
@@ -179,7 +205,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         """Where the control points come from: (vertex indices of the mesh or None, positions in
         its local space (k, 3), what they are)."""
         if len(self.picked):
-            return None, read_vectors(self.picked), f"{len(self.picked)} picked points"
+            return picked_sources(self.picked, mesh_obj)
         if mesh_obj.mode == 'EDIT':
             return (*selected_vertices_in_order(mesh_obj), "the selected vertices")
         empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)

@@ -25,8 +25,8 @@ EVALUATION_ITEMS = (
     ('DIRECT', "Direct", "The curve's points at evenly spaced parameters, each by the de Casteljau algorithm "
                          "(Definition 2)"),
     ('SUBDIVISION', "Subdivision", "Halve the control polygon again and again (2^depth + 1 points per segment)"),
-    ('INTERPOLATE', "Interpolate", "A curve through every control point (Aitken's variant); on meshes it needs the "
-                                   "Straightest geodesic, which goes on past its end points"),
+    ('INTERPOLATE', "Interpolate", "A curve through every control point (Aitken's variant); on meshes it needs a "
+                                   "geodesic that goes on past its end points (any but Tangent Projection)"),
 )
 
 # Four directions whose neighbours are under 90° apart, so that every segment type is defined.

@@ -3,7 +3,8 @@ heavy sculpt updates.
 
 One thread runs jobs, the newest per key (a curve), and hands their results back through a queue
 for the main thread to apply: the pattern of bpy.app.timers' documentation for work in another
-thread. Jobs are pure engine work (numpy) and never touch bpy. The engine has one user at a time:
+thread. A job may hand back results before its last one (a generator: each value it yields comes
+back as an `Early` result), so that a fast answer is seen while a better one is on its way. Jobs are pure engine work (numpy) and never touch bpy. The engine has one user at a time:
 when the main thread needs it (an operator), the running job stops at its next geodesic and runs
 again afterwards.
 """
@@ -11,9 +12,17 @@ again afterwards.
 import itertools
 import queue
 import threading
+import types
 from contextlib import contextmanager
 
 from ..manifolds import Interrupted
+
+
+class Early:
+    """A result handed back before a job's last one."""
+
+    def __init__(self, value):
+        self.value = value
 
 
 class Worker:
@@ -34,7 +43,8 @@ class Worker:
     def submit(self, key, work):
         """Run `work(should_stop)` in the worker thread, in place of any job of this key not
         started yet (one under way is stopped: its inputs are stale). `should_stop` is a function
-        to hand to the engine (MeshSurface.should_stop)."""
+        to hand to the engine (MeshSurface.should_stop). A generator's yielded values come back
+        as Early results, its return value as the result."""
         with self._state:
             generation = next(self._generations)
             self._latest[key] = generation
@@ -81,8 +91,8 @@ class Worker:
                 self._state.notify_all()
 
     def finished(self):
-        """[(key, result or the exception it raised)] of the jobs done since the last call whose
-        result is still wanted."""
+        """[(key, result or the exception it raised, or an Early result)] of the jobs done or
+        advanced since the last call whose result is still wanted, in the order they came."""
         results = []
         while True:
             try:
@@ -121,12 +131,23 @@ class Worker:
             self._stop_running.clear()
             return key, generation, work
 
+    def _drain(self, key, generation, steps):
+        """Run a generator job to its end, handing back each value it yields; its return value."""
+        while True:
+            try:
+                value = next(steps)
+            except StopIteration as stop:
+                return stop.value
+            self._done.put((key, generation, Early(value)))
+
     def _run(self):
         while (job := self._next_job()) is not None:
             key, generation, work = job
             try:
                 with self._engine:
                     result = work(self._stop_running.is_set)
+                    if isinstance(result, types.GeneratorType):
+                        result = self._drain(key, generation, result)
             except Interrupted:
                 with self._state:
                     self.interruptions += 1

@@ -83,7 +83,10 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.prop(obj.data, "bevel_depth")
         if settings.kind == 'MESH' and live.updating(obj):
             row = layout.row()
-            row.label(text=f"Updating… {live.progress_of(obj):.0%}", icon='TIME')
+            done = live.progress_of(obj)
+            exact_next = settings.geodesic == 'SHORTEST' and done >= live.FAST_SHARE
+            row.label(text=f"Locally shortest shown, exact curve {done:.0%}" if exact_next else f"Updating… {done:.0%}",
+                      icon='TIME')
             row.operator("mbezier.cancel_updates", text="Cancel", icon='CANCEL')
         if settings.status:
             paragraph(layout, context, settings.status, 'ERROR')

@@ -8,15 +8,16 @@ import numpy as np
 from .. import splines
 from ..errors import ManifoldError
 
-GEODESICS = ("SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
+GEODESICS = ("SHORTEST", "LOCALLY_SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
 #: The geodesics whose Φ_t(x, y) goes on past t ∈ [0, 1] as far as Aitken's interpolating
 #: evaluation needs (parameters up to ±n for n + 1 points): the shortest path between two points
 #: ends at them, and a tangent step n times as long rarely drops back onto the surface.
 #: Geodesic kinds whose Φ_t goes on past t in [0, 1] (Aitken's interpolation asks for it): the
-#: straightest walk, and the shortest paths, which go on straightest past their ends.
-CONTINUED = ("SHORTEST", "STRAIGHTEST")
-INTERPOLATE_NEEDS = ("Interpolate needs a geodesic that goes on past its end points: choose Shortest or Straightest, or the "
-                     "Direct or Subdivision evaluation")
+#: straightest walk, and the shortest paths (exact or locally), which go on straightest past their
+#: ends.
+CONTINUED = ("SHORTEST", "LOCALLY_SHORTEST", "STRAIGHTEST")
+INTERPOLATE_NEEDS = ("Interpolate needs a geodesic that goes on past its end points: choose Shortest, Locally "
+                     "Shortest or Straightest, or the Direct or Subdivision evaluation")
 TANGENT_PROJECTION_FAILED = (
     "Tangent Projection failed: the surface bends too much between neighbouring control points for a step in "
     "the tangent plane to drop back onto it; add control points between them or move them closer, or choose "
@@ -101,8 +102,8 @@ def geodesic_function(surface, geodesic):
     """The basic function Φ of a mesh surface for a geodesic kind."""
     if geodesic not in GEODESICS:
         raise ManifoldError(f"geodesic: expected one of {', '.join(GEODESICS)}, got {geodesic!r}")
-    return {"SHORTEST": surface.geodesic, "STRAIGHTEST": surface.straightest_geodesic,
-            "TANGENT_PROJECTION": surface.tangent_projection}[geodesic]
+    return {"SHORTEST": surface.geodesic, "LOCALLY_SHORTEST": surface.locally_shortest_geodesic,
+            "STRAIGHTEST": surface.straightest_geodesic, "TANGENT_PROJECTION": surface.tangent_projection}[geodesic]
 
 
 def bind(surface, positions, points=None, tolerance=None):

@@ -185,7 +185,7 @@ def test_no_active_mesh_fails_the_poll(scene):
         bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True)
 
 
-@pytest.mark.parametrize("geodesic", ['SHORTEST', 'STRAIGHTEST', 'TANGENT_PROJECTION'])
+@pytest.mark.parametrize("geodesic", ['SHORTEST', 'LOCALLY_SHORTEST', 'STRAIGHTEST', 'TANGENT_PROJECTION'])
 def test_every_geodesic_and_a_closed_c1_chain_on_a_torus(torus, geodesic):
     ring_empties(torus, 6)
     obj = add_curve(geodesic=geodesic, layout='C1', degree=3, cyclic=True, samples=9)
