@@ -29,6 +29,10 @@ seen["cli_status"] = cli.main(["figures", "--only", "7", "--out", out_dir, "--re
                                "--samples", "1"])
 png = os.path.join(out_dir, "figure_7.png")
 seen["cli_png_bytes"] = os.path.getsize(png) if os.path.exists(png) else 0
+# the Python API under the import path the README gives
+from bl_ext.user_default.manifold_bezier import api  # noqa: E402
+bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+seen["api_points"] = len(api.world_points(api.curve_on_mesh(bpy.context.active_object, [0, 30], samples=12)))
 bpy.ops.preferences.addon_disable(module=MODULE)
 seen["cli_unregistered"] = cli._handle is None
 seen["disabled"] = MODULE not in bpy.context.preferences.addons

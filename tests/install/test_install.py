@@ -55,7 +55,7 @@ def test_zip_ships_the_extension_and_nothing_else(built_zip):
     for required in ("blender_manifest.toml", "__init__.py", "manifolds/__init__.py",
                      "manifolds/decasteljau.py", "operators/sphere_curves.py", "ui/panels.py"):
         assert required in names
-    assert "cli.py" in names and "figures/__init__.py" in names
+    assert "cli.py" in names and "api.py" in names and "figures/__init__.py" in names
     for excluded in ("tests/", "bench/", "dev/", ".ci/", ".git/", "__pycache__/", "docs/", "out/", "flamenco/"):
         assert not any(name.startswith(excluded) or f"/{excluded}" in name for name in names), excluded
     assert "conftest.py" not in names and "pytest.ini" not in names
@@ -74,6 +74,7 @@ def test_install_enable_run_disable_in_a_throwaway_user_directory(built_zip, tmp
     assert seen["installed_at"].startswith(os.path.realpath(str(user_dir)))
     assert seen["points"] == 20 and seen["norms"] == [1.0, 1.0, 1.0]
     assert seen["cli_registered"] and seen["cli_status"] == 0 and seen["cli_png_bytes"] > 0
+    assert seen["api_points"] == 12
     assert seen["disabled"] and seen["operator_gone"] and seen["property_gone"] and seen["cli_unregistered"]
     assert "Traceback" not in result.stderr and "Error" not in result.stdout.replace("RESULT", ""), result.stderr
 
