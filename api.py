@@ -57,18 +57,19 @@ def _choice(name, value, choices):
 
 
 def _picked(mesh, controls):
-    """The operator's picked points from vertex indices or world positions."""
+    """The operator's picked vertices or picked points (local positions) from vertex indices or world
+    positions."""
     if len(controls) < 2:
         raise manifolds.ManifoldError(f"controls: a curve needs at least two control points, got {len(controls)}")
     if all(isinstance(c, (int, np.integer)) and not isinstance(c, bool) for c in controls):
         if min(controls) < 0:
             raise manifolds.ManifoldError(f"controls: vertex indices count from 0, got {min(controls)}")
-        return [{"name": "", "co": (0.0, 0.0, 0.0), "vertex": int(c)} for c in controls]
+        return {"picked_vertices": [{"name": "", "index": int(c)} for c in controls]}
     positions = manifolds.errors.as_float_array(controls, "controls")
     if positions.ndim != 2 or positions.shape[1] != 3:
         raise manifolds.ManifoldError("controls: expected vertex indices of the mesh or world positions (k, 3), "
                                       f"got an array of shape {positions.shape}")
-    return [{"name": "", "co": tuple(p), "vertex": -1} for p in to_local(mesh, positions)]
+    return {"picked": [{"name": "", "co": tuple(p)} for p in to_local(mesh, positions)]}
 
 
 def curve_on_mesh(mesh, controls, **options):
@@ -87,7 +88,7 @@ def curve_on_mesh(mesh, controls, **options):
         if name in options:
             _choice(name, options[name], choices)
     added = _run(bpy.ops.mbezier.add_mesh_curve, {"active_object": mesh, "object": mesh, "selected_objects": [mesh]},
-                 picked=_picked(mesh, list(controls)), **options)
+                 **_picked(mesh, list(controls)), **options)
     return next(obj for obj in added if is_live(obj))
 
 

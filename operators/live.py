@@ -71,11 +71,10 @@ def rebuild(obj, depsgraph=None, geometry=None, force=False):
         options = checked_options(settings)
         if geometry is None:
             geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
+        job = curve_job(key(obj), geometry, stored_controls(settings), options,
+                        lambda fraction: window_manager.progress_update(int(1000 * fraction)), fast_first=False)
         with WORKER.engine():
-            shape = shape_for(geometry)
-            controls = bind_controls(shape, stored_controls(settings))
-            positions, _, _ = evaluate(shape.surface, controls, options,
-                                       lambda fraction: window_manager.progress_update(int(1000 * fraction)))
+            shape, controls, positions = job(lambda: False)
     except manifolds.ManifoldError as error:
         return _failed(obj, error)
     finally:
@@ -135,28 +134,33 @@ def reporter(job_key):
 FAST_SHARE = 0.1
 
 
-def curve_job(job_key, geometry, stored, options):
-    """The engine work of one curve update, for the worker thread: no bpy in here. A curve by
-    Shortest geodesics is first made from Locally Shortest paths (fast, without the certificate)
-    and handed back early, so a stroke never waits for the exact curve that follows it."""
-    def work(should_stop):
+def curve_job(job_key, geometry, stored, options, progress=None, fast_first=True):
+    """The engine work of one curve update, for the worker thread: no bpy in here. With
+    `fast_first`, a curve by Shortest geodesics is first made from Locally Shortest paths (fast,
+    without the certificate) and handed back early, so a stroke never waits for the exact curve
+    that follows it. `progress` (default: the worker's reporter for `job_key`) hears how far it is."""
+    report = progress or reporter(job_key)
+
+    def evaluated(should_stop, options_, share=(0.0, 1.0)):
         shape = shape_for(geometry)
         shape.surface.should_stop = should_stop
-        report = reporter(job_key)
         try:
             controls = bind_controls(shape, stored)
-            if options.geodesic == 'SHORTEST':
-                fast = SimpleNamespace(**{**vars(options), "geodesic": 'LOCALLY_SHORTEST'})
-                positions, _, _ = evaluate(shape.surface, controls, fast, lambda done: report(FAST_SHARE * done))
-                yield shape, controls, positions
-                positions, _, _ = evaluate(shape.surface, controls, options,
-                                           lambda done: report(FAST_SHARE + (1.0 - FAST_SHARE) * done))
-            else:
-                positions, _, _ = evaluate(shape.surface, controls, options, report)
+            positions, _, _ = evaluate(shape.surface, controls, options_,
+                                       lambda done: report(share[0] + (share[1] - share[0]) * done))
         finally:
             shape.surface.should_stop = None
         return shape, controls, positions
-    return work
+
+    def at_once(should_stop):
+        return evaluated(should_stop, options)
+
+    def fast_then_exact(should_stop):
+        fast = SimpleNamespace(**{**vars(options), "geodesic": 'LOCALLY_SHORTEST'})
+        yield evaluated(should_stop, fast, (0.0, FAST_SHARE))
+        return evaluated(should_stop, options, (FAST_SHARE, 1.0))
+
+    return fast_then_exact if fast_first and options.geodesic == 'SHORTEST' else at_once
 
 
 def apply_finished():

@@ -2,7 +2,6 @@
 their mesh: the options of a curve and the operator that adds one, from vertices picked in Edit
 Mode, from empties or from the draw tool's clicks."""
 
-from itertools import count
 from types import SimpleNamespace
 
 import bpy
@@ -13,8 +12,7 @@ from .. import manifolds
 from ..manifolds.mesh import curves
 from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, to_local
 from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
-from . import live
-from .live import WORKER
+from .long_work import InWorker
 from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
@@ -73,8 +71,10 @@ BEVEL_FRACTION = 0.004
 
 class MBEZIER_PG_picked_point(bpy.types.PropertyGroup):
     co: FloatVectorProperty(size=3, subtype='TRANSLATION', description="A picked point, in the mesh's own space")
-    vertex: IntProperty(default=-1, min=-1, description="The picked vertex of the mesh (its own point on the "
-                                                        "surface Blender shows), or -1 for the position `co`")
+
+
+class MBEZIER_PG_picked_vertex(bpy.types.PropertyGroup):
+    index: IntProperty(min=0, description="A picked vertex of the mesh (its own point on the surface Blender shows)")
 
 
 def _geodesic_changed(self, context):
@@ -155,16 +155,11 @@ def picked_controls(shape, indices, positions):
     return shape.kept(shape.surface.at_vertices(indices, "picked vertices")), ""
 
 
-def picked_sources(picked, mesh_obj):
-    """(vertex indices or None, local positions (k, 3), what they are) of picked points: all
-    vertices of the mesh, or all positions."""
-    vertices = np.array([point.vertex for point in picked], dtype=np.int64)
+def picked_vertices(picked, mesh_obj):
+    """(vertex indices, local positions (k, 3), what they are) of picked vertices of the mesh."""
+    vertices = np.array([vertex.index for vertex in picked], dtype=np.int64)
     if mesh_obj.mode == 'EDIT':
         mesh_obj.update_from_editmode()                  # the vertices as they are in Edit Mode
-    if not (vertices >= 0).any():
-        return None, read_vectors(picked), f"{len(picked)} picked points"
-    if not (vertices >= 0).all():
-        raise manifolds.ManifoldError("picked points are either all vertices of the mesh or all positions, not both")
     available = len(mesh_obj.data.vertices)
     outside = vertices[vertices >= available]
     if len(outside):
@@ -188,14 +183,17 @@ def creation_job(geometry, indices, positions, options, progress=None):
     return work
 
 
-class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
+class MBEZIER_OT_add_mesh_curve(CurveOptions, InWorker, bpy.types.Operator):
     bl_idname = "mbezier.add_mesh_curve"
     bl_label = "Curve on Mesh"
     bl_description = ("Add a Bézier curve on the active mesh's surface: through the vertices selected one by one "
                       "in Edit Mode, or the selected empties (in the order of their names)")
+    # From the menus the curve is made in the worker thread (InWorker): progress in the status
+    # bar, and Esc cancels
     bl_options = {'REGISTER', 'UNDO'}
 
     picked: CollectionProperty(type=MBEZIER_PG_picked_point, options={'HIDDEN', 'SKIP_SAVE'})
+    picked_vertices: CollectionProperty(type=MBEZIER_PG_picked_vertex, options={'HIDDEN', 'SKIP_SAVE'})
 
     @classmethod
     def poll(cls, context):
@@ -204,8 +202,12 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
     def _sources(self, context, mesh_obj):
         """Where the control points come from: (vertex indices of the mesh or None, positions in
         its local space (k, 3), what they are)."""
+        if len(self.picked) and len(self.picked_vertices):
+            raise manifolds.ManifoldError("pick positions or vertices of the mesh, not both")
         if len(self.picked):
-            return picked_sources(self.picked, mesh_obj)
+            return None, read_vectors(self.picked), f"{len(self.picked)} picked points"
+        if len(self.picked_vertices):
+            return picked_vertices(self.picked_vertices, mesh_obj)
         if mesh_obj.mode == 'EDIT':
             return (*selected_vertices_in_order(mesh_obj), "the selected vertices")
         empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
@@ -217,7 +219,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
     def _prepare(self, context):
         """Read what the new curve is made from, on the main thread: the options (with the
         preferences and sizes), the control points' sources, the mesh as Object Mode shows it (a
-        mesh in Edit Mode leaves it). Returns the engine work."""
+        mesh in Edit Mode leaves it). Returns the engine work, given a progress callback."""
         self.apply_preferences(context)
         mesh_obj = context.active_object
         self.was_editing = mesh_obj.mode == 'EDIT'
@@ -228,7 +230,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         self.apply_sizes(context, float(np.linalg.norm(geometry.vertices.max(axis=0) - geometry.vertices.min(axis=0))))
         self.mesh_name = mesh_obj.name
         options = SimpleNamespace(**{name: getattr(self, name) for name in CURVE_OPTIONS})
-        return geometry, indices, positions, options
+        return lambda progress: creation_job(geometry, indices, positions, options, progress)
 
     def _failed(self, context, message):
         mesh_obj = bpy.data.objects.get(self.mesh_name) if getattr(self, "mesh_name", None) else None
@@ -255,57 +257,8 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         self.report({'INFO'}, f"Curve of {len(points)} points on {mesh_obj.name} from {self.source}")
         return {'FINISHED'}
 
-    def execute(self, context):
-        try:
-            work = creation_job(*self._prepare(context))
-            with WORKER.engine():
-                made = work(lambda: False)
-        except manifolds.ManifoldError as error:
-            return self._failed(context, str(error))
-        return self._make(context, made)
-
-    def invoke(self, context, event):
-        """Interactively the curve is made in the worker thread: progress in the status bar, and
-        Esc cancels (in background mode, at once)."""
-        if bpy.app.background or context.window is None:
-            return self.execute(context)
-        try:
-            geometry, indices, positions, options = self._prepare(context)
-        except manifolds.ManifoldError as error:
-            return self._failed(context, str(error))
-        self.job = ("new curve", next(_creations))
-        live.submit(self.job, creation_job(geometry, indices, positions, options, live.reporter(self.job)))
-        self.timer = context.window_manager.event_timer_add(0.1, window=context.window)
-        context.window_manager.modal_handler_add(self)
-        return {'RUNNING_MODAL'}
-
-    def modal(self, context, event):
-        if event.type == 'ESC' and event.value == 'PRESS':
-            WORKER.supersede(self.job)
-            self._end(context)
-            return self._failed(context, "cancelled: no curve made")
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}                       # the view still navigates meanwhile
-        live.apply_finished()
-        made = live.made.pop(self.job, None)
-        if made is None:
-            if not WORKER.pending(self.job):             # dropped (an undo, a file loaded)
-                self._end(context)
-                return {'CANCELLED'}
-            context.workspace.status_text_set(
-                f"Making the curve on {self.mesh_name}: {live.PROGRESS.get(self.job, 0.0):.0%} · Esc cancels")
-            return {'RUNNING_MODAL'}
-        self._end(context)
-        if isinstance(made, Exception):
-            return self._failed(context, str(made) if isinstance(made, manifolds.ManifoldError) else repr(made))
-        return self._make(context, made)
-
-    def _end(self, context):
-        context.window_manager.event_timer_remove(self.timer)
-        context.workspace.status_text_set(None)
+    def _doing(self):
+        return f"Making the curve on {self.mesh_name}"
 
 
-_creations = count(1)
-
-
-classes = (MBEZIER_PG_picked_point, MBEZIER_OT_add_mesh_curve)
+classes = (MBEZIER_PG_picked_point, MBEZIER_PG_picked_vertex, MBEZIER_OT_add_mesh_curve)

@@ -109,7 +109,7 @@ def test_surface_from_empties_in_name_order(api, scene, manifold_error):
 
 def _write_obj(path, vertices, faces):
     with open(path, "w") as out:
-        out.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vertices)
+        out.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vertices.tolist())
         out.writelines("f " + " ".join(str(i + 1) for i in face) + "\n" for face in faces)
 
 
@@ -117,7 +117,7 @@ def _write_ply(path, vertices, faces):
     with open(path, "w") as out:
         out.write(f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty float x\nproperty float y\n"
                   f"property float z\nelement face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n")
-        out.writelines(f"{x!r} {y!r} {z!r}\n" for x, y, z in vertices)
+        out.writelines(f"{x!r} {y!r} {z!r}\n" for x, y, z in vertices.tolist())
         out.writelines(f"{len(face)} " + " ".join(map(str, face)) + "\n" for face in faces)
 
 
@@ -127,7 +127,7 @@ def _write_stl(path, vertices, faces):
         out.write("solid ball\n")
         for face in faces:
             out.write(" facet normal 0 0 0\n  outer loop\n")
-            out.writelines(f"   vertex {x!r} {y!r} {z!r}\n" for x, y, z in vertices[list(face)])
+            out.writelines(f"   vertex {x!r} {y!r} {z!r}\n" for x, y, z in vertices[list(face)].tolist())
             out.write("  endloop\n endfacet\n")
         out.write("endsolid ball\n")
 
@@ -168,8 +168,8 @@ def test_curve_command_takes_positions_including_negative_ones(cli, scene, tmp_p
     writer(tmp_path / f"ball{suffix}", vertices, faces)
     start, end = vertices[5], vertices[60]
     assert start.min() < 0 and end.min() < 0
-    status = cli.main(["curve", str(tmp_path / f"ball{suffix}"), "--controls", ",".join(map(repr, start)),
-                       ",".join(map(repr, end)), "--geodesic", "locally-shortest", "--samples", "9",
+    status = cli.main(["curve", str(tmp_path / f"ball{suffix}"), "--controls", ",".join(map(repr, start.tolist())),
+                       ",".join(map(repr, end.tolist())), "--geodesic", "locally-shortest", "--samples", "9",
                        "--out", str(tmp_path / "c.npy")])
     assert status == 0, capsys.readouterr().err
     np.testing.assert_allclose(np.load(tmp_path / "c.npy")[[0, -1]], [start, end], atol=1e-5)

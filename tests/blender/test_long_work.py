@@ -116,3 +116,81 @@ def test_a_new_curve_made_in_the_worker_goes_to_its_operator_or_is_dropped(torus
     assert in_worker.WORKER.wait(10)
     in_worker.apply_finished()
     assert dropped not in in_worker.made and not in_worker.WORKER.pending(dropped)
+
+
+def _run_in_worker(operator_class, index=None):
+    """Drive an operator's InWorker steps as its invoke does outside background mode (which sends
+    no events): its work submitted to the worker thread, then its modal step on timer events.
+    A plain stand-in of the operator class (bpy operators cannot be made from Python)."""
+    edits = extension("operators.control_edits")
+
+    class StandIn(edits.CurveWork):
+        bl_idname, bl_label, force = operator_class.bl_idname, operator_class.bl_label, operator_class.force
+        _curve_job = operator_class._curve_job
+        changed = getattr(operator_class, "changed", None)
+
+        def __init__(self):
+            self.reports, self.index = [], index
+
+        def report(self, kinds, message):
+            self.reports.append(message)
+
+        def _end(self, context):
+            pass
+
+    live = extension("operators.live")
+    op = StandIn()
+    work = op._prepare(bpy.context)
+    op.job = ("test", operator_class.bl_idname)
+    live.submit(op.job, work(live.reporter(op.job)))
+    return op
+
+
+def _timer_steps(op, timeout=60):
+    timer = SimpleNamespace(type='TIMER', value='NOTHING')
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        result = op.modal(bpy.context, timer)
+        if result != {'RUNNING_MODAL'}:
+            return result
+        time.sleep(0.02)
+    raise AssertionError("the operator's work did not finish")
+
+
+def test_rebuild_curve_runs_in_the_worker_and_drops_hand_edits(torus, in_worker):
+    """Rebuild Curve from its button: the work in the worker thread, the operator finishing (its
+    undo step) once the rebuilt curve is kept; the hand edit it is there to drop is gone."""
+    ring_empties(torus, 4)
+    curve = add_curve(samples=9)
+    built = curve_points(curve).copy()
+    curve.data.splines[0].points[3].co.x += 0.3                     # an edit by hand
+    op = _run_in_worker(extension("operators.control_edits").MBEZIER_OT_rebuild_curve)
+    assert _timer_steps(op) == {'FINISHED'} and op.reports == []
+    np.testing.assert_allclose(curve_points(curve), built, atol=1e-6)
+    assert curve.manifold_bezier.status == ""
+
+
+def test_insert_control_in_the_worker_is_cancelled_by_esc(torus, in_worker):
+    """An edit from the panel's button with the largest sample count: Esc stops it, the curve keeps
+    its points and shape, and nothing of the edit arrives later."""
+    ring_empties(torus, 4)
+    curve = add_curve(samples=9)
+    with extension("operators.sphere_curves").updates_suspended(curve.manifold_bezier) as settings:
+        settings.samples = 100000
+    shape, controls = curve_points(curve).copy(), len(curve.manifold_bezier.controls)
+    op = _run_in_worker(extension("operators.control_edits").MBEZIER_OT_insert_control, index=1)
+    assert op.modal(bpy.context, SimpleNamespace(type='MOUSEMOVE', value='NOTHING')) == {'PASS_THROUGH'}
+    assert op.modal(bpy.context, SimpleNamespace(type='ESC', value='PRESS')) == {'CANCELLED'}
+    assert op.reports == ["cancelled: nothing changed"]
+    assert in_worker.WORKER.wait(10)
+    in_worker.apply_finished()
+    assert np.array_equal(curve_points(curve), shape) and len(curve.manifold_bezier.controls) == controls
+    assert op.job not in in_worker.made
+
+
+def test_insert_control_in_the_worker_keeps_the_edit(torus, in_worker):
+    ring_empties(torus, 4)
+    curve = add_curve(samples=9)
+    op = _run_in_worker(extension("operators.control_edits").MBEZIER_OT_insert_control, index=1)
+    assert _timer_steps(op) == {'FINISHED'}
+    assert len(curve.manifold_bezier.controls) == 5 and len(curve_points(curve)) == 9
