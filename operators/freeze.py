@@ -18,8 +18,9 @@ TARGET_ITEMS = (
     ('GREASE_PENCIL', "Grease Pencil", "A new Grease Pencil object with one stroke along the curve, as thick as its "
                                        "tube; the live curve stays"),
 )
-#: A legacy (4.2) Grease Pencil line width, in pixels, per world unit of tube radius: 2000 makes
-#: a stroke about as thick as the tube at the default pixel factor.
+#: A legacy (4.2) Grease Pencil line width, in pixels, per world unit of tube radius: Blender's own
+#: conversion of legacy strokes to the new Grease Pencil takes radius = line width / 2000
+#: (LEGACY_RADIUS_CONVERSION_FACTOR), so both kinds draw the stroke as thick as the tube.
 LEGACY_WIDTH_PER_RADIUS = 2000.0
 
 

@@ -248,3 +248,12 @@ def test_rebuild_reports_failures_and_exits_1(api, cli, scene, tmp_path, capsys)
     captured = capsys.readouterr()
     assert "1 failed" in captured.out
     assert "failed: the" in captured.err and "gone" in captured.err
+
+
+def test_help_lists_the_three_subcommands(cli, capsys):
+    assert cli.main(["--help"]) == 0
+    text = capsys.readouterr().out
+    for subcommand in ("figures", "rebuild", "curve"):
+        assert f"    {subcommand} " in text
+    assert cli.main(["curve", "--help"]) == 0
+    assert "--controls C [C ...]" in capsys.readouterr().out
