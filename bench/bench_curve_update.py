@@ -2,7 +2,8 @@
 10^4 to 10^6 triangles (one on the far side, one across the curve), after which the curve rebinds
 and rebuilds, a moved control point, and an update in the worker thread.
 
-    python bench/bench_curve_update.py [--levels 5 8]     (with the bpy wheel's Python)
+    python bench/bench_curve_update.py [--levels 5 8]     (with the bpy wheel's Python; writes
+    docs/benchmarks/curve-updates.md)
 
 Each update is timed as a whole (the live link's rebuild, at once), the one across the curve also
 by its parts: reading the evaluated mesh, its fingerprint, the incremental surface set-up,
@@ -23,6 +24,7 @@ import sandbox  # noqa: E402  (before bpy)
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 
+import report  # noqa: E402
 from bench_mesh import icosphere, sculpt  # noqa: E402
 
 
@@ -78,8 +80,8 @@ def main(argv=None):
     state = extension("operators.curve_state")
     live = extension("operators.live")
     curves = extension("manifolds.mesh.curves")
-    print("| mesh | update | seconds |")
-    print("|---|---|---:|")
+    rows = ["| mesh | update | seconds |", "|---|---|---:|"]
+    print("\n".join(rows))
     for level in args.levels:
         sandbox.fresh_scene()
         reading._surfaces.clear()
@@ -91,7 +93,8 @@ def main(argv=None):
         picked = [{"name": f"p{i}", "co": tuple(p)} for i, p in enumerate(start + 0.2 * rng.normal(size=(4, 3)))]
 
         def row(what, seconds):
-            print(f"| {name} | {what} | {seconds:.3g} |", flush=True)
+            rows.append(f"| {name} | {what} | {seconds:.3g} |")
+            print(rows[-1], flush=True)
 
         _, seconds = timed(lambda: bpy.ops.mbezier.add_mesh_curve(picked=picked, samples=128))
         curve = bpy.context.active_object
@@ -144,6 +147,15 @@ def main(argv=None):
         row(f"  main-thread tick delay while it runs, median ({len(delays)} ticks)", float(np.median(delays)))
         row("  main-thread tick delay, max", float(delays.max()))
         live.UPDATES_IN_WORKER = None
+    print("wrote", report.write_page("curve-updates", "Live updates of curves on meshes", __file__,
+                                     __doc__.split("\n\n", 2)[2], rows, f"Blender {bpy.app.version_string}",
+                                     NOTES))
+
+
+NOTES = """Seconds of wall-clock time (what the artist waits), each update made at once unless it says the
+worker thread. Python on the main thread (a panel, a handler) shares the interpreter with the worker,
+so a main-thread tick can wait for the worker's garbage collection; the debounce and the
+newest-job-only worker keep a stroke to one update at a time."""
 
 
 if __name__ == "__main__":

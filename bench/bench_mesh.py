@@ -24,6 +24,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import numpy as np  # noqa: E402
 
 import manifolds as mf  # noqa: E402
+from bench import report  # noqa: E402
 from manifolds.mesh import MeshSurface  # noqa: E402
 
 
@@ -107,12 +108,13 @@ def main(argv=None):
     rows = []
 
     def row(mesh_name, what, seconds, memory, ratio="", length_ratio=""):
-        rows.append((mesh_name, what, seconds, memory, ratio, length_ratio))
         shown = "—" if memory is None else f"{memory:.0f}"
-        print(f"| {mesh_name} | {what} | {seconds:.3g} | {shown} | {ratio} | {length_ratio} |", flush=True)
+        rows.append(f"| {mesh_name} | {what} | {seconds:.3g} | {shown} | {ratio} | {length_ratio} |")
+        print(rows[-1], flush=True)
 
-    print("| mesh | operation | seconds | peak MiB | time ÷ potpourri3d | length ÷ potpourri3d |")
-    print("|---|---|---:|---:|---:|---:|")
+    rows.extend(["| mesh | operation | seconds | peak MiB | time ÷ potpourri3d | length ÷ potpourri3d |",
+                 "|---|---|---:|---:|---:|---:|"])
+    print("\n".join(rows))
     for level in args.levels:
         base_vertices, faces = icosphere(level)
         for kind, vertices in (("icosphere", base_vertices), ("sculpt", sculpt(base_vertices))):
@@ -161,6 +163,8 @@ def main(argv=None):
                 _, seconds, memory = measure(lambda: (mesh.forget_paths(),
                                                       mf.trace_by_subdivision(mesh.geodesic, controls, 7)))
                 row(name, f"cubic, 129 points, subdivision{label}", seconds, memory)
+    print("wrote", report.write_page("mesh-sizes", "Mesh geodesics on generated meshes of growing size", __file__,
+                                     __doc__.split("\n\n", 1)[1], rows, "one thread"))
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 paths between nearby and far vertex pairs, locally shortest paths, and 128-sample cubics; with
 how many paths of each method are exact (against pygeodesic's MMP).
 
-    python bench/bench_mesh_exact.py [--meshes bunny bunny16 bunny64 sculpt] [--rounds 3] [--out FILE]
+    python bench/bench_mesh_exact.py [--meshes bunny bunny16 bunny64 sculpt] [--rounds 3]
 
 Meshes: the Stanford bunny scan of 56,172 triangles (pymeshlab's, fetched by dev/real_meshes.py),
 the same surface subdivided at its edges' midpoints to 898,752 and 3,595,008 triangles (the same
@@ -22,9 +22,7 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_name] = "1"
 
 import argparse  # noqa: E402
-import datetime  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -38,6 +36,7 @@ import numpy as np  # noqa: E402
 
 import manifolds as mf  # noqa: E402
 import real_meshes  # noqa: E402
+from bench import report  # noqa: E402
 from bench.bench_mesh import icosphere, polyline_length, sculpt  # noqa: E402
 from manifolds.mesh import MeshSurface  # noqa: E402
 
@@ -210,7 +209,6 @@ def main(argv=None):
     parser.add_argument("--far", type=int, default=3)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--no-oracle", action="store_true", help="skip the MMP exactness counts")
-    parser.add_argument("--out", default=os.path.join(REPO, "docs", "benchmarks", "mesh.md"))
     args = parser.parse_args(argv)
     import potpourri3d
     rows = []
@@ -253,19 +251,15 @@ def main(argv=None):
                 times = cubic_seconds(mesh, controls, phi, args.rounds)
                 row(label, count, f"128-sample cubic, direct, {how} controls, {kind}", f"{min(times):.3g}", "", "",
                     "", "", "", "")
-    write(args.out, rows)
+    print("wrote", report.write_page("mesh", "Mesh geodesics: measurements", __file__,
+                                     __doc__.split("\n\n", 1)[1].split("\n\n", 1)[1], rows, "one thread", TARGETS))
 
 
-def write(path, rows):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    cpu_model = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if "model name" in line),
-                     platform.processor()) if os.path.exists("/proc/cpuinfo") else platform.processor()
-    with open(path, "w") as out:
-        out.write("# Mesh geodesics: measurements\n\n")
-        out.write(f"Written by `bench/bench_mesh_exact.py` on {datetime.date.today().isoformat()}: {cpu_model}, "
-                  f"{os.cpu_count()} cores, one thread; Python {platform.python_version()}, numpy {np.__version__}.\n\n")
-        out.write(__doc__.split("\n\n", 1)[1].split("\n\n", 1)[1].strip() + "\n\n")
-        out.write("\n".join(rows) + "\n")
+TARGETS = """The targets set for these rows (the mesh geodesics issue): a near exact path at most 5× potpourri3d's
+time, a far exact path at most 10×, a Locally Shortest near path at most 2×, a 128-sample cubic at
+most 0.5 s on 10^6 triangles, set-up at most 0.4× potpourri3d's time and half its memory. Where a
+row misses one, the cost is the exact window search inside the ellipse, one numpy round per batch
+of windows (pure Python and numpy: no compiled code in the extension)."""
 
 
 if __name__ == "__main__":

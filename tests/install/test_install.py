@@ -80,9 +80,9 @@ def test_install_enable_run_disable_in_a_throwaway_user_directory(built_zip, tmp
 
 
 def readme_build_commands():
-    """The commands of the README's build block ("In Blender"), comments dropped."""
+    """The commands of the README's build block ("Install"), comments dropped."""
     text = open(os.path.join(REPO, "README.md"), encoding="utf-8").read()
-    block = text.split("## In Blender", 1)[1].split("```sh", 1)[1].split("```", 1)[0]
+    block = text.split("## Install", 1)[1].split("```sh", 1)[1].split("```", 1)[0]
     return [line.split("#", 1)[0].strip() for line in block.splitlines() if line.split("#", 1)[0].strip()]
 
 
@@ -102,3 +102,17 @@ def test_the_readme_build_commands_work_in_a_fresh_copy(tmp_path):
         result = subprocess.run(command, shell=True, cwd=copy, capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, (command, result.stdout + result.stderr)
     assert (copy / "dist" / "manifold_bezier-0.1.0.zip").is_file()
+
+
+def test_the_readme_and_docs_link_to_files_that_exist():
+    """Every relative link of the README and docs/ names a file of the repository."""
+    pages = [os.path.join(REPO, "README.md")] + [os.path.join(root, name) for root, _, names in
+                                                 os.walk(os.path.join(REPO, "docs")) for name in names
+                                                 if name.endswith(".md")]
+    missing = []
+    for page in pages:
+        text = open(page, encoding="utf-8").read()
+        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text):
+            if "://" not in target and not os.path.exists(os.path.join(os.path.dirname(page), target)):
+                missing.append(f"{os.path.relpath(page, REPO)} → {target}")
+    assert not missing, missing
