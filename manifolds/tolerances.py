@@ -17,3 +17,29 @@ SMALL_ANGLE = 1e-4
 
 #: Smallest |det| (relative to the matrix scale) that still counts as invertible.
 SINGULAR = 1e-12
+
+# -- implicit surfaces (manifolds.implicit); lengths are relative to the surface's size ------------
+
+#: Closest-point projection onto h⁻¹(0) ends when the point is this close to the surface (|h| / |∇h|)
+#: and its offset this close to normal, relative to the surface's size: a few hundred roundings.
+PROJECTION = 1e-12
+
+#: log by shooting ends when exp(x, v) lands this close to y, relative to the surface's size.
+SHOOTING = 1e-11
+
+#: The geodesic integrator's base step, in feature sizes (about the smallest radius of curvature):
+#: its five extrapolated RATTLE runs take steps of this over 1 … 5, and their error is about 1e-10
+#: of the feature size per feature size of length on the sphere (tests/engine/test_implicit.py).
+GEODESIC_STEP = 0.4
+
+#: Central differences of h for its gradient take steps of this times the surface's size (about
+#: the cube root of the float64 epsilon, where truncation and rounding errors balance near 1e-11).
+GRADIENT_STEP = 6e-6
+
+#: Central differences of the gradient for the Hessian (used only to steer Newton's method, never
+#: in a result, so its 1e-7 error only slows convergence).
+HESSIAN_STEP = 1e-4
+
+#: A gradient smaller than this times h's value scale per unit of the surface's size is ∇h = 0:
+#: a singular point, where h⁻¹(0) need not be a smooth surface.
+SINGULAR_GRADIENT = 1e-10
