@@ -76,11 +76,29 @@ class MetaballFunction(ImplicitFunction):
                                 "reaches it and the metaball has no surface")
         # Where a lone element's surface sits: s (1 − ρ²)³ = threshold, ρ = r / R.
         level = np.sqrt(np.clip(1.0 - np.cbrt(self.threshold / np.maximum(self.signed_stiffness, 1e-300)), 0, 1))
-        lone = (self.radii * level * np.where(self.ellipsoid, sizes.min(axis=1), 1.0))[positive]
+        self.lone_radii = self.radii * level * np.where(self.ellipsoid, sizes.min(axis=1), 1.0)
+        lone = self.lone_radii[positive]
         bounds = np.stack([placed[positive].reshape(-1, 3).min(axis=0), placed[positive].reshape(-1, 3).max(axis=0)])
-        # Blends between elements bend more tightly than any lone element: a third of the smallest.
-        super().__init__(bounds, feature_size=float(lone[lone > 0].min()) / 3.0, value_scale=self.threshold,
+        # Blends between elements bend more tightly than any lone element: half the smallest.
+        super().__init__(bounds, feature_size=float(lone[lone > 0].min()) / 2.0, value_scale=self.threshold,
                          name=f"metaball of {count} element{'s' * (count != 1)}")
+
+    def seeds(self, points, always=False):
+        """Starting points for the projection of points (B, 3): those out of every element's reach
+        (where the field is flat, ∇h = 0), or all with `always`, moved to the lone surface of the
+        nearest element, along the line from its centre; the others as they are."""
+        points = np.array(points, dtype=np.float64).reshape(-1, 3)
+        offset = points[:, None, :] - self.centres[None]                         # (B, K, 3)
+        distance = np.linalg.norm(offset, axis=2)
+        _, gradient = self.evaluate_with_gradient(points.T)
+        flat = ~(np.linalg.norm(gradient, axis=0) > self.smallest_gradient) | always
+        if np.any(flat):
+            positive = self.signed_stiffness > 0
+            nearest = np.argmin(np.where(positive, distance, np.inf), axis=1)[flat]
+            rows = np.flatnonzero(flat)
+            direction = offset[rows, nearest] / np.maximum(distance[rows, nearest], 1e-300)[:, None]
+            points[rows] = self.centres[nearest] + direction * (self.lone_radii[nearest] * 1.01)[:, None]
+        return points
 
     def _local(self, p):
         """Element-frame offsets d (K, 3, ...) of p (3, ...) and, for the stretched kinds, the
@@ -91,6 +109,7 @@ class MetaballFunction(ImplicitFunction):
         stretch = np.where(np.arange(3)[None, :] < self.kinds[:, None], self.sizes, 0.0)[:, :, None]
         clamped = np.sign(local) * np.maximum(np.abs(local) - stretch, 0.0)
         scale = np.where(self.ellipsoid[:, None], 1.0 / self.sizes, 1.0)[:, :, None]
+        self._moving = (np.abs(local) > stretch) | (stretch == 0)             # where the clamp has slope 1
         return clamped * scale, scale
 
     def _fields(self, p):
@@ -113,6 +132,20 @@ class MetaballFunction(ImplicitFunction):
         local_gradient = weight[:, None] * d * scale                                         # (K, 3, B)
         gradient = np.einsum("kij,kjb->ib", self.rotations, local_gradient)                  # R · …
         return (self.threshold - density).reshape(p.shape[1:]), (-gradient).reshape(p.shape)
+
+
+    def hessian(self, p):
+        """∇²h (3, 3, ...): −Σ_i R_i (6 s u a aᵀ + 3 s u² ∂²u) R_iᵀ with a = ∂u/∂(local) and
+        ∂²u = −2 diag(m²) / R² (m the slope of the clamp times the ellipsoid's scale)."""
+        d, scale, u = self._fields(p)
+        slope = np.where(self._moving, scale, 0.0)                                            # (K, 3, B)
+        inverse_r2 = (1.0 / self.radii ** 2)[:, None]
+        along = np.einsum("kij,kjb->kib", self.rotations, -2.0 * inverse_r2[:, None] * d * scale)
+        curving = -2.0 * inverse_r2[:, None] * slope * slope
+        s = self.signed_stiffness[:, None]
+        hessian = (np.einsum("kb,kib,kjb->ijb", 6.0 * s * u, along, along)
+                   + np.einsum("kb,kia,kab,kja->ijb", 3.0 * s * u * u, self.rotations, curving, self.rotations))
+        return (-hessian).reshape((3, 3) + p.shape[1:])
 
 
 def metaball(threshold, elements):

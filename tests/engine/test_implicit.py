@@ -199,6 +199,9 @@ def test_a_lone_metaball_is_the_sphere_blender_draws():
     _, analytic = field.evaluate_with_gradient(sample)
     _, differences = implicit.ImplicitFunction.evaluate_with_gradient(field, sample)
     assert np.abs(analytic - differences).max() <= 1e-7 * np.abs(analytic).max()   # the differences' error
+    hessian = field.hessian(sample)
+    differenced = implicit.ImplicitFunction.hessian(field, sample)
+    assert np.abs(hessian - differenced).max() <= 1e-5 * np.abs(hessian).max()
 
 
 def test_transformed_surfaces_follow_their_matrix(rng):
