@@ -16,6 +16,7 @@ from mathutils import Matrix
 from .. import manifolds
 from ..manifolds.mesh import curves
 from .blender_io import checked_values, read_vectors, write_polyline, write_vectors
+from .implicit_reading import is_target
 from .sphere_curves import updates_suspended
 
 CURVE_OPTIONS = ("geodesic", "evaluation", "samples", "depth", "layout", "degree", "cyclic", "offset")
@@ -61,7 +62,7 @@ def bind_controls(shape, stored):
     """Surface points (k, 4) of a curve's control points on a mesh's Shape: each where it was bound
     while the connectivity is the same and it was not moved, else the surface point nearest its
     position (as the curve keeps them: Shape.kept)."""
-    points = np.full((len(stored.positions), 4), np.nan)
+    points = np.full((len(stored.positions), shape.point_width), np.nan)
     if stored.bound_to == shape.geometry.connectivity:
         points = shape.from_stored(stored.triangles, stored.barycentric)
     stale = np.isnan(points[:, 0]) | stored.moved
@@ -154,7 +155,7 @@ def mesh_gone(obj):
     alone) or joined into another. Then the curve lets go of it, staying where it is, and says so."""
     settings = obj.manifold_bezier
     mesh_obj = settings.mesh
-    if mesh_obj is not None and mesh_obj.type == 'MESH' and mesh_obj.users_scene:
+    if mesh_obj is not None and is_target(mesh_obj) and mesh_obj.users_scene:
         return False
     if mesh_obj is not None:
         world = obj.matrix_world.copy()

@@ -12,6 +12,7 @@ import numpy as np
 from .. import manifolds
 from .blender_io import to_world
 from .live import WORKER
+from .implicit_reading import is_target
 from .mesh_reading import read_geometry, shape_for
 from .viewport_keys import is_navigation, navigation_items
 
@@ -35,7 +36,14 @@ class SurfacePicker:
         self.dragging = -1
 
     def hit(self, origin, direction):
-        """The surface point (4,) where a world ray first meets the mesh, or None."""
+        """The surface point where a world ray first meets the surface, or None: on a mesh (4,),
+        by Blender's ray cast; on a metaball or analytic empty (3,), by the engine's, in the world
+        shape (the rigid part of the placement undone)."""
+        if hasattr(self.shape.surface, "ray_hit"):
+            geometry = self.shape.geometry
+            start = geometry.from_world(np.array([origin[:]]))[0]
+            heading = np.array(direction[:]) @ geometry.rotation
+            return self.shape.surface.ray_hit(start, heading)
         inverse = self.obj.matrix_world.inverted()
         local_origin = inverse @ origin
         local_direction = (inverse.to_3x3() @ direction).normalized()
@@ -193,7 +201,7 @@ class MBEZIER_OT_draw_on_mesh(ViewportTool, bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         obj = context.active_object
-        return obj is not None and obj.type == 'MESH' and obj.mode == 'OBJECT'
+        return is_target(obj) and obj.mode == 'OBJECT'
 
     def start(self, context):
         return PickSession(context.active_object, context.evaluated_depsgraph_get())

@@ -329,7 +329,7 @@ def follow_meshes(scene, depsgraph):
     if depsgraph.id_type_updated('SCENE') or depsgraph.id_type_updated('COLLECTION'):
         tidy(scene)
     reshaped = {update.id.original for update in depsgraph.updates
-                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh, bpy.types.Curve))
+                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh, bpy.types.Curve, bpy.types.MetaBall))
                 and update.is_updated_geometry}
     moved = {update.id.original for update in depsgraph.updates
              if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
@@ -375,7 +375,7 @@ def flush(depsgraph=None, asynchronous=None):
             by_mesh.setdefault(obj.manifold_bezier.mesh, []).append(obj)
     depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
     for mesh_obj, objects in by_mesh.items():
-        if mesh_obj.mode == 'EDIT':
+        if mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH':
             continue
         try:
             geometry = read_geometry(mesh_obj, depsgraph)

@@ -15,6 +15,7 @@ from .blender_io import addon_preferences, new_curve_object, object_locations, r
 from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
 from . import live
 from .live import WORKER
+from .implicit_reading import is_target
 from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
 
@@ -165,24 +166,26 @@ def creation_job(geometry, indices, positions, options, progress=None):
 class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
     bl_idname = "mbezier.add_mesh_curve"
     bl_label = "Curve on Mesh"
-    bl_description = ("Add a Bézier curve on the active mesh's surface: through the vertices selected one by one "
-                      "in Edit Mode, or the selected empties (in the order of their names)")
+    bl_description = ("Add a Bézier curve on the active mesh's surface (or a metaball's, or an analytic sphere or "
+                      "torus empty's): through the vertices selected one by one in Edit Mode, or the selected "
+                      "empties (in the order of their names)")
     bl_options = {'REGISTER', 'UNDO'}
 
     picked: CollectionProperty(type=MBEZIER_PG_picked_point, options={'HIDDEN', 'SKIP_SAVE'})
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'MESH'
+        return is_target(context.active_object)
 
     def _sources(self, context, mesh_obj):
         """Where the control points come from: (vertex indices of the mesh or None, positions in
         its local space (k, 3), what they are)."""
         if len(self.picked):
             return None, read_vectors(self.picked), f"{len(self.picked)} picked points"
-        if mesh_obj.mode == 'EDIT':
+        if mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH':
             return (*selected_vertices_in_order(mesh_obj), "the selected vertices")
-        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
+        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY' and o != mesh_obj),
+                         key=lambda o: o.name)
         if len(empties) >= 2:
             return None, to_local(mesh_obj, object_locations(empties)), f"{len(empties)} empties"
         raise manifolds.ManifoldError("no control points: select vertices one by one in Edit Mode, or two or "
@@ -194,12 +197,12 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, bpy.types.Operator):
         mesh in Edit Mode leaves it). Returns the engine work."""
         self.apply_preferences(context)
         mesh_obj = context.active_object
-        self.was_editing = mesh_obj.mode == 'EDIT'
+        self.was_editing = mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH'
         indices, positions, self.source = self._sources(context, mesh_obj)
         if self.was_editing:
             bpy.ops.object.mode_set(mode='OBJECT')       # the surface with every modifier, as the artist sees it
         geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
-        self.apply_sizes(context, float(np.linalg.norm(geometry.vertices.max(axis=0) - geometry.vertices.min(axis=0))))
+        self.apply_sizes(context, geometry.size)
         self.mesh_name = mesh_obj.name
         options = SimpleNamespace(**{name: getattr(self, name) for name in CURVE_OPTIONS})
         return geometry, indices, positions, options

@@ -15,6 +15,7 @@ import numpy as np
 from .. import manifolds
 from ..manifolds.mesh import MeshSurface, curves
 from .blender_io import mesh_triangles
+from .implicit_reading import ImplicitGeometry, ImplicitShape, read_implicit
 
 #: Mesh surfaces kept set up, by fingerprint of their evaluated geometry, with the maps between
 #: Blender's loop triangles and theirs (curves.kept_triangles).
@@ -53,6 +54,11 @@ class Geometry:
         self.renumbered_by = renumbered_by              # a modifier's name, or None
         self.fingerprint, self.connectivity = curves.fingerprints(vertices, triangles)
 
+    @property
+    def size(self):
+        """The diagonal of the box round the mesh in its world shape."""
+        return float(np.linalg.norm(self.vertices.max(axis=0) - self.vertices.min(axis=0)))
+
     def from_local(self, positions):
         """Positions in the mesh's local space (k, 3) in its world shape."""
         return np.asarray(positions, dtype=np.float64).reshape(-1, 3) @ self.stretch.T
@@ -79,6 +85,8 @@ class Geometry:
 class Shape:
     """A mesh's surface set up from one Geometry, with the map between Blender's loop triangles
     (what curves store) and the surface's own triangles."""
+
+    point_width = 4                                     # (triangle, b0, b1, b2)
 
     def __init__(self, geometry, surface, input_triangle, numbering):
         self.geometry, self.surface = geometry, surface
@@ -126,7 +134,10 @@ def renumbering_modifier(obj):
 
 
 def read_geometry(obj, depsgraph):
-    """The Geometry of a mesh object as Object Mode evaluates it (every modifier applied)."""
+    """The Geometry of a mesh object as Object Mode evaluates it (every modifier applied); of a
+    metaball or an analytic empty, its ImplicitGeometry."""
+    if obj.type != 'MESH':
+        return read_implicit(obj)
     if obj.mode == 'EDIT':
         raise manifolds.ManifoldError(f"{obj.name} is in Edit Mode: the curves on it follow once you leave it")
     vertices, triangles, polygons = mesh_triangles(obj, depsgraph)
@@ -158,6 +169,8 @@ def shape_for(geometry):
     mesh set up before (a sculpt stroke) starts from the last one (MeshSurface's `like`). For the
     engine's one user: inside WORKER.engine() or a worker job. Engine errors name the mesh's own
     vertex numbers."""
+    if isinstance(geometry, ImplicitGeometry):
+        return ImplicitShape(geometry)
     key = geometry.fingerprint
     if key not in _surfaces:
         like = next((kept.surface for kept in reversed(_surfaces.values()) if kept.surface.name == geometry.name),

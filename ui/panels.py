@@ -151,5 +151,28 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
             paragraph(layout, context, settings.note, 'INFO')
 
 
-classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface)
+class VIEW3D_PT_manifold_bezier_analytic(SidebarPanel, bpy.types.Panel):
+    """An empty as an exact sphere or torus for curves (Fig. 1's analytic torus)."""
+    bl_label = "Analytic Surface"
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None and context.active_object.type == 'EMPTY'
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        shape = context.active_object.manifold_bezier_analytic
+        layout.prop(shape, "shape")
+        if shape.shape == 'SPHERE':
+            layout.prop(shape, "radius")
+        elif shape.shape == 'TORUS':
+            layout.prop(shape, "major_radius")
+            layout.prop(shape, "minor_radius")
+        if shape.shape != 'NONE':
+            layout.operator("mbezier.add_mesh_curve", text="Curve on It", icon='OUTLINER_OB_CURVE')
+
+
+classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface,
+           VIEW3D_PT_manifold_bezier_analytic)
 register, unregister = bpy.utils.register_classes_factory(classes)

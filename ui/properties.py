@@ -5,6 +5,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
 from ..operators import live, mesh_curves, surfaces, symmetry
+from ..operators.implicit_reading import is_target
 from ..operators.sphere_curves import EVALUATION_ITEMS, SEGMENT_ITEMS, updates_suspended
 
 
@@ -66,8 +67,9 @@ class MBEZIER_PG_curve(bpy.types.PropertyGroup):
         ('MESH', "Mesh", "A Bézier curve on the surface of a mesh"),
     ), default='NONE', description="What kind of Manifold Bézier curve this object is")
     mesh: PointerProperty(name="Mesh", type=bpy.types.Object, update=_rebuild,
-                          poll=lambda self, obj: obj.type == 'MESH',
-                          description="The mesh whose surface the curve lies on")
+                          poll=lambda self, obj: is_target(obj),
+                          description="The surface the curve lies on: a mesh, a metaball, or an empty with an "
+                                      "analytic shape")
     geodesic: EnumProperty(name="Geodesic", items=mesh_curves.GEODESIC_ITEMS, default='SHORTEST',
                            update=_geodesic_changed,
                            description="How each step of the construction goes from point to point over the surface")
@@ -157,7 +159,36 @@ class MBEZIER_PG_surface(bpy.types.PropertyGroup):
     building: BoolProperty(options={'HIDDEN', 'SKIP_SAVE'})
 
 
-classes = (MBEZIER_PG_control_point, MBEZIER_PG_curve, MBEZIER_PG_surface_control, MBEZIER_PG_surface)
+def _analytic_changed(self, context):
+    """An analytic target's shape or radii changed: the curves on it follow."""
+    target = self.id_data
+    for obj in bpy.data.objects:
+        settings = getattr(obj, "manifold_bezier", None)
+        if settings is not None and settings.kind == 'MESH' and settings.mesh == target and not settings.building:
+            live.rebuild_later(obj)
+
+
+class MBEZIER_PG_analytic(bpy.types.PropertyGroup):
+    """An empty as an exact surface for curves (the analytic torus of Fig. 1, or a sphere), in the
+    empty's own space: the torus round its Z axis."""
+    shape: EnumProperty(name="Surface", items=(
+        ('NONE', "None", "A plain empty"),
+        ('SPHERE', "Sphere", "A sphere round the empty's origin"),
+        ('TORUS', "Torus", "A ring torus round the empty's Z axis, as Blender's torus primitive"),
+    ), default='NONE', update=_analytic_changed,
+        description="Make this empty an exact surface that curves can lie on (Curve on Mesh takes it as target)")
+    radius: FloatProperty(name="Radius", default=1.0, min=1e-6, subtype='DISTANCE', update=_analytic_changed,
+                          description="Radius of the sphere")
+    major_radius: FloatProperty(name="Major Radius", default=1.0, min=1e-6, subtype='DISTANCE',
+                                update=_analytic_changed,
+                                description="Radius from the torus's centre to the middle of its tube")
+    minor_radius: FloatProperty(name="Minor Radius", default=0.25, min=1e-6, subtype='DISTANCE',
+                                update=_analytic_changed,
+                                description="Radius of the torus's tube (smaller than the major radius)")
+
+
+classes = (MBEZIER_PG_control_point, MBEZIER_PG_curve, MBEZIER_PG_surface_control, MBEZIER_PG_surface,
+           MBEZIER_PG_analytic)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 
 
@@ -165,9 +196,11 @@ def register():
     _register_classes()
     bpy.types.Object.manifold_bezier = PointerProperty(type=MBEZIER_PG_curve)
     bpy.types.Object.manifold_bezier_surface = PointerProperty(type=MBEZIER_PG_surface)
+    bpy.types.Object.manifold_bezier_analytic = PointerProperty(type=MBEZIER_PG_analytic)
 
 
 def unregister():
+    del bpy.types.Object.manifold_bezier_analytic
     del bpy.types.Object.manifold_bezier_surface
     del bpy.types.Object.manifold_bezier
     _unregister_classes()

@@ -16,6 +16,7 @@ from .expression import compile_expression, expression
 from .functions import (ImplicitFunction, ellipsoid, from_callables, sphere, torus, transformed)
 from .metaball import MetaballFunction, metaball
 from .surface import ImplicitSurface, surface
+from .targets import ImplicitTarget
 
-__all__ = ["ImplicitFunction", "ImplicitSurface", "MetaballFunction", "compile_expression", "ellipsoid",
+__all__ = ["ImplicitFunction", "ImplicitSurface", "ImplicitTarget", "MetaballFunction", "compile_expression", "ellipsoid",
            "expression", "from_callables", "metaball", "sphere", "surface", "torus", "transformed"]

@@ -52,6 +52,9 @@ LINEAR_FINISH = 0.1
 #: Newton iterations of one RATTLE constraint solve (two or three are usual).
 SOLVE_ITERATIONS = 12
 
+#: Shooting iterations aimed with the rough integration at most (then the accurate one goes on).
+MOST_ROUGH_SHOTS = 12
+
 #: Shooting iterations of log before it gives up.
 MOST_SHOTS = 30
 
@@ -242,6 +245,7 @@ def shoot(field, x, y, normal, name="log", shape=None, stop=None):
     stopped = None if stop is None else x.copy()
     active = np.arange(count)
     residual = np.full(count, np.inf)
+    shots = 0
     for _ in range(MOST_SHOTS):
         xa, va, a = x[:, active], v[:, active], active.size
         steps = base_steps(field, va)
@@ -262,7 +266,8 @@ def shoot(field, x, y, normal, name="log", shape=None, stop=None):
         change, coefficients = _gauss_newton(jacobian, miss, first[:, active], second[:, active],
                                              np.sqrt(dot(va, va)) + field.feature_size)
         if aiming:
-            aiming = not np.all(residual[active] <= ROUGH_UNTIL * field.feature_size)
+            shots += 1
+            aiming = shots < MOST_ROUGH_SHOTS and not np.all(residual[active] <= ROUGH_UNTIL * field.feature_size)
             v[:, active] += change
             continue
         hit, close = residual[active] <= tol, (residual[active] > tol) & (residual[active] <= linear)
@@ -279,7 +284,7 @@ def shoot(field, x, y, normal, name="log", shape=None, stop=None):
             return v, stopped
         active = active[keep]
         v[:, active] += change[:, keep]
-    fail_at(np.ones(active.size, dtype=bool), active, shape, name,
+    fail_at(~(residual[active] <= tol), active, shape, name,
             f"shooting for the geodesic did not converge in {MOST_SHOTS} Newton steps: y is too far from x "
             "(past a conjugate point, or where several geodesics compete) or h is not smooth along the way; "
             "the miss is", residual[active])

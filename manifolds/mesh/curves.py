@@ -2,6 +2,7 @@
 engine with the chosen geodesic (Fig. 4 and 5 of the paper), lifted along the surface normal."""
 
 import hashlib
+import re
 
 import numpy as np
 
@@ -153,7 +154,7 @@ def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degr
     try:
         points = splines.evaluate(phi, segments, evaluation, samples, depth, progress)
     except ManifoldError as error:
-        if geodesic == "TANGENT_PROJECTION" and "tangent projection:" in str(error):
+        if geodesic == "TANGENT_PROJECTION" and re.search(r"tangent projection(\[[\d, ]*\])?:", str(error)):
             raise ManifoldError(TANGENT_PROJECTION_FAILED) from None
         raise
     positions = surface.positions(points)
