@@ -1,6 +1,6 @@
 """Figures 1, 4, 5 and 6: Bézier curves and geodesics on a torus and on a polyhedron, made by the
-Add Curve on Mesh tool (the curves stay live in the saved .blend) and by the mesh engine's exp and
-log (the geodesic fans)."""
+Add Curve on Mesh tool (the curves stay live in the saved .blend: Fig. 1's on the analytic torus,
+the others on meshes) and by the mesh engine's exp and log (the geodesic fans)."""
 
 import bpy
 import numpy as np
@@ -43,16 +43,27 @@ def torus_point(major, minor, u, v):
     return np.stack([ring * np.cos(u), ring * np.sin(u), minor * np.sin(v)], axis=-1)
 
 
+def analytic_torus(major, minor):
+    """An empty that is the exact torus of these radii (the curves' target; it renders nothing)."""
+    empty = bpy.data.objects.new("Analytic torus", None)
+    bpy.context.collection.objects.link(empty)
+    shape = empty.manifold_bezier_analytic
+    shape.shape, shape.major_radius, shape.minor_radius = 'TORUS', major, minor
+    return empty
+
+
 def figure_1():
     """A geodesic Bézier curve on a torus (Example 15): a cubic whose de Casteljau steps follow the
-    exact shortest geodesics of a finely tessellated torus."""
+    torus's own geodesics, integrated on the analytic torus (h = (ρ − R)² + z² − r²), drawn on a
+    finely tessellated torus of the same radii."""
     major, minor = 1.0, 0.42
     bpy.ops.mesh.primitive_torus_add(major_segments=160, minor_segments=56, major_radius=major,
                                      minor_radius=minor)
     torus = stage.paint(stage.shade_smooth(bpy.context.active_object), (0.8, 0.8, 0.78), "Torus")
     torus.name = "Torus"
     controls = torus_point(major, minor, np.array([-160.0, -95.0, -40.0, 25.0]), np.array([60.0, 165.0, 0.0, 120.0]))
-    bezier_with_polygon(torus, controls, 0.014, geodesic='SHORTEST', samples=200, offset=0.004)
+    bezier_with_polygon(analytic_torus(major, minor), controls, 0.014, geodesic='SHORTEST', samples=200,
+                        offset=0.004)
     stage.camera((0.0, -2.4, 3.7), target=(0.0, -0.15, 0.0), lens=40)
 
 

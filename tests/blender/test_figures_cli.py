@@ -85,6 +85,29 @@ def test_saved_figure_holds_the_live_tools_objects(cli, tmp_path):
     assert sorted(curve.manifold_bezier.layout for curve in curves) == ['C0', 'SINGLE']
 
 
+def test_figure_1_draws_the_analytic_torus_curve(cli, tmp_path):
+    """Fig. 1's curve and polygon are live curves on the exact torus (an analytic empty), lifted
+    off it by their Normal Offset exactly."""
+    assert cli.main(["figures", "--only", "1", "--out", str(tmp_path), "--resolution", "48", "32",
+                     "--samples", "1"]) == 0
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "figure_1.blend"))
+    curves = [obj for obj in bpy.data.objects if obj.type == 'CURVE' and obj.manifold_bezier.controls]
+    assert len(curves) == 2
+    target = curves[0].manifold_bezier.mesh
+    assert target.type == 'EMPTY' and target.manifold_bezier_analytic.shape == 'TORUS'
+    shape = target.manifold_bezier_analytic
+    for curve in curves:
+        assert curve.manifold_bezier.mesh == target and curve.manifold_bezier.status == ""
+        spline = curve.data.splines[0]
+        points = np.empty(4 * len(spline.points))
+        spline.points.foreach_get("co", points)
+        matrix = np.array(curve.matrix_world)
+        world = points.reshape(-1, 4)[:, :3] @ matrix[:3, :3].T + matrix[:3, 3]
+        tube = np.hypot(np.hypot(world[:, 0], world[:, 1]) - shape.major_radius, world[:, 2])
+        offset = curve.manifold_bezier.offset
+        assert np.abs(tube - shape.minor_radius - offset).max() < 1e-5
+
+
 def test_a_failing_figure_exits_1_with_its_reason(cli, figures, tmp_path, capsys, monkeypatch):
     def broken():
         raise RuntimeError("the torus is missing")
