@@ -27,7 +27,7 @@ by it, so that the ones still running are a leading slice of the arrays at every
 import numpy as np
 
 from .. import tolerances
-from ..errors import ManifoldError
+from ..errors import Interrupted, ManifoldError
 from .projection import check_regular, closest_points, dot, fail_at, tangent_frames
 
 TINY = np.finfo(float).tiny
@@ -48,6 +48,9 @@ ROUGH_UNTIL = 1e-2
 #: A miss below this times √(tolerance × feature size) is finished by one Newton step with no
 #: integration after it (the step's own error is about |miss|² / feature size).
 LINEAR_FINISH = 0.1
+
+#: RATTLE steps between looks at a `should_stop` set on the field (by another thread).
+STOP_CHECK = 8
 
 #: Newton iterations of one RATTLE constraint solve (two or three are usual).
 SOLVE_ITERATIONS = 12
@@ -89,7 +92,10 @@ def _rattle(field, position, velocity, before, after, fraction, name, shape, col
     history = np.zeros((3, x.shape[1]))              # λ / Δt² of the last three steps: the predictor
     tol = tolerances.PROJECTION * field.scale
     running = np.searchsorted(-total, -np.arange(int(total[0])), side="left")   # trajectories with total > k
+    should_stop = getattr(field, "should_stop", None)
     for k, a in enumerate(running):
+        if should_stop is not None and k % STOP_CHECK == 0 and should_stop():
+            raise Interrupted(f"{field.name}: geodesic integration stopped on request")
         xa, va, ga = x[:, :a], v[:, :a], g[:, :a]
         dta = np.where(k < before[:a], first_step[:a], second_step[:a]) if stopping else first_step[:a]
         h = history[:, :a]

@@ -23,7 +23,15 @@ RAY_BISECTIONS = 60
 class ImplicitTarget(ImplicitSurface):
     """An ImplicitSurface with the mesh surface's interface for the curve tools."""
 
-    should_stop = None                       # the tools set it; the implicit engine runs to the end
+    @property
+    def should_stop(self):
+        """A function another thread sets to stop work under way (as on MeshSurface): the
+        geodesic integration asks it every few steps and raises Interrupted."""
+        return getattr(self.function, "should_stop", None)
+
+    @should_stop.setter
+    def should_stop(self, check):
+        self.function.should_stop = check
 
     def __init__(self, function, name=None):
         super().__init__(function)

@@ -214,6 +214,16 @@ def test_transformed_surfaces_follow_their_matrix(rng):
     assert np.abs(curve - expected).max() <= 2 * GEODESIC * 2.0
 
 
+def test_work_under_way_stops_on_request():
+    """A target's should_stop (set by the tools' worker thread) interrupts the integration."""
+    target = implicit.ImplicitTarget(implicit.torus(1.0, 0.42))
+    target.should_stop = lambda: True
+    with pytest.raises(mf.Interrupted, match="stopped on request"):
+        mf.bezier(target.geodesic, FIG1_CONTROLS, np.linspace(0, 1, 5))
+    target.should_stop = None
+    assert offsets(target, mf.bezier(target.geodesic, FIG1_CONTROLS, np.linspace(0, 1, 5))).max() <= ON_SURFACE
+
+
 # -- errors ----------------------------------------------------------------------------------------
 
 def test_a_projection_that_does_not_converge_says_so():
