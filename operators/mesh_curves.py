@@ -28,6 +28,10 @@ GEODESIC_ITEMS = (
      "Fast approximation: a step in the tangent plane, dropped back onto the surface (Example 15). Works while "
      "neighbouring control points are close compared with how much the surface bends between them; otherwise "
      "choose Straightest or Shortest"),
+    ('PROJECTION', "Projection",
+     "Metaballs and analytic surfaces only: the straight line between neighbouring points, moved onto the surface "
+     "point by point (Example 11 of the paper). Much faster than Shortest there, and close to it while the points "
+     "are near each other; on a mesh choose another"),
 )
 LAYOUT_ITEMS = (
     ('SINGLE', "One Curve", "One Bézier curve through all the control points, of degree one less than their number"),

@@ -18,6 +18,8 @@ GEODESICS = ("SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION")
 CONTINUED = ("SHORTEST", "STRAIGHTEST")
 INTERPOLATE_NEEDS = ("Interpolate needs a geodesic that goes on past its end points: choose Shortest or Straightest, or the "
                      "Direct or Subdivision evaluation")
+PROJECTION_NEEDS = ("Projection works on metaballs and analytic surfaces only: on a mesh choose Shortest, Straightest "
+                    "or Tangent Projection")
 TANGENT_PROJECTION_FAILED = (
     "Tangent Projection failed: the surface bends too much between neighbouring control points for a step in "
     "the tangent plane to drop back onto it; add control points between them or move them closer, or choose "
@@ -99,7 +101,12 @@ def pinned_points(numbering, triangles, barycentric):
 
 
 def geodesic_function(surface, geodesic):
-    """The basic function Φ of a mesh surface for a geodesic kind."""
+    """The basic function Φ of a mesh surface for a geodesic kind; PROJECTION, on a surface that
+    has it (an implicit surface: Example 11's projected chord)."""
+    if geodesic == "PROJECTION":
+        if not hasattr(surface, "projection"):
+            raise ManifoldError(PROJECTION_NEEDS)
+        return surface.projection
     if geodesic not in GEODESICS:
         raise ManifoldError(f"geodesic: expected one of {', '.join(GEODESICS)}, got {geodesic!r}")
     return {"SHORTEST": surface.geodesic, "STRAIGHTEST": surface.straightest_geodesic,

@@ -68,7 +68,7 @@ def blender_surface_gap(obj, points):
     return gaps
 
 
-@pytest.mark.parametrize("geodesic", ['SHORTEST', 'STRAIGHTEST'])
+@pytest.mark.parametrize("geodesic", ['SHORTEST', 'STRAIGHTEST', 'PROJECTION'])
 def test_a_metaball_curve_lies_on_the_surface_blender_shows(metaball, geodesic):
     around(metaball, 4)
     obj = add_curve(samples=17, geodesic=geodesic)
@@ -173,6 +173,28 @@ def test_targets_are_refused_clearly(scene):
     select_with(empty, add_empties([(0.8, 0.0, 0.0), (0.0, 0.8, 0.0)]))
     with pytest.raises(RuntimeError, match="ring torus"):
         bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True)
+
+
+def test_projection_is_refused_on_a_mesh(scene):
+    bpy.ops.mesh.primitive_torus_add()
+    torus = bpy.context.active_object
+    select_with(torus, add_empties([(1.2, 0.0, 0.1), (0.0, 1.2, 0.1)]))
+    with pytest.raises(RuntimeError, match="Projection works on metaballs and analytic surfaces only"):
+        bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True, geodesic='PROJECTION')
+
+
+def test_projection_and_shortest_agree_for_near_points(metaball):
+    """Both leave a control point along the chord's tangent part: for control points close
+    together their curves nearly coincide (Example 11 against Example 15)."""
+    around(metaball, 4, radius=0.9, height=0.2)
+    for empty, angle in zip(sorted((o for o in bpy.context.selected_objects if o.type == 'EMPTY'),
+                                   key=lambda o: o.name), np.linspace(0.9, 1.3, 4)):
+        empty.location = in_world(metaball, [[0.9 * np.cos(angle), 0.9 * np.sin(angle), 0.2]])[0]
+    bpy.context.view_layer.update()
+    shortest = world_curve_points(add_curve(samples=9))
+    select_with(metaball, [o for o in bpy.data.objects if o.type == 'EMPTY'])
+    projected = world_curve_points(add_curve(samples=9, geodesic='PROJECTION'))
+    assert np.abs(shortest - projected).max() < 0.01
 
 
 def test_tangent_projection_says_when_the_surface_bends_too_much(metaball):
