@@ -21,6 +21,7 @@ from . import manifolds
 from .operators import live, sphere_curves, surfaces
 from .operators.blender_io import read_vectors, to_local
 from .operators.curve_state import is_live
+from .operators.implicit_reading import is_target
 from .operators.mesh_reading import read_geometry
 from .operators.mesh_curves import GEODESIC_ITEMS, LAYOUT_ITEMS
 from .operators.sphere_curves import EVALUATION_ITEMS
@@ -73,14 +74,15 @@ def _picked(mesh, controls):
 
 
 def curve_on_mesh(mesh, controls, **options):
-    """A live Bézier curve on `mesh`'s surface (as Blender shows it, modifiers included).
+    """A live Bézier curve on `mesh`'s surface (as Blender shows it, modifiers included); `mesh` may
+    also be a metaball or an analytic sphere or torus empty, with world positions as controls.
 
     controls: vertex indices of the mesh (each its own point on the surface) or world positions
     (k, 3), bound to the nearest surface points. options: any of CURVE_OPTIONS, with the values the
     panel offers (geodesic in GEODESICS, evaluation in EVALUATIONS, layout in LAYOUTS); options not
     given take the preferences' defaults. Returns the new Curve object."""
-    if not isinstance(mesh, bpy.types.Object) or mesh.type != 'MESH':
-        raise manifolds.ManifoldError(f"mesh: expected a mesh object, got {mesh!r}")
+    if not isinstance(mesh, bpy.types.Object) or not is_target(mesh):
+        raise manifolds.ManifoldError(f"mesh: expected a mesh, a metaball or an analytic surface empty, got {mesh!r}")
     unknown = sorted(set(options) - set(CURVE_OPTIONS))
     if unknown:
         raise manifolds.ManifoldError(f"unknown options {', '.join(unknown)}; a curve takes {', '.join(CURVE_OPTIONS)}")

@@ -156,8 +156,10 @@ def curve_job(job_key, geometry, stored, options, progress=None, fast_first=True
         return evaluated(should_stop, options)
 
     def fast_then_exact(should_stop):
-        fast = SimpleNamespace(**{**vars(options), "geodesic": 'LOCALLY_SHORTEST'})
-        yield evaluated(should_stop, fast, (0.0, FAST_SHARE))
+        surface = shape_for(geometry).surface
+        if surface.locally_shortest_geodesic is not surface.geodesic:     # one and the same off meshes
+            fast = SimpleNamespace(**{**vars(options), "geodesic": 'LOCALLY_SHORTEST'})
+            yield evaluated(should_stop, fast, (0.0, FAST_SHARE))
         return evaluated(should_stop, options, (FAST_SHARE, 1.0))
 
     return fast_then_exact if fast_first and options.geodesic == 'SHORTEST' else at_once
@@ -355,7 +357,7 @@ def follow_meshes(scene, depsgraph):
     if depsgraph.id_type_updated('SCENE') or depsgraph.id_type_updated('COLLECTION'):
         tidy(scene)
     reshaped = {update.id.original for update in depsgraph.updates
-                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh, bpy.types.Curve))
+                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh, bpy.types.Curve, bpy.types.MetaBall))
                 and update.is_updated_geometry}
     moved = {update.id.original for update in depsgraph.updates
              if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
@@ -401,7 +403,7 @@ def flush(depsgraph=None, asynchronous=None):
             by_mesh.setdefault(obj.manifold_bezier.mesh, []).append(obj)
     depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
     for mesh_obj, objects in by_mesh.items():
-        if mesh_obj.mode == 'EDIT':
+        if mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH':
             continue
         try:
             geometry = read_geometry(mesh_obj, depsgraph)

@@ -12,6 +12,7 @@ from .. import manifolds
 from ..manifolds.mesh import curves
 from .blender_io import addon_preferences, new_curve_object, object_locations, read_vectors, to_local
 from .curve_state import CURVE_OPTIONS, evaluate, keep_curve
+from .implicit_reading import is_target
 from .long_work import InWorker
 from .mesh_reading import read_geometry, selected_vertices_in_order, shape_for
 from .sphere_curves import EVALUATION_ITEMS, updates_suspended
@@ -31,6 +32,10 @@ GEODESIC_ITEMS = (
      "Fast approximation: a step in the tangent plane, dropped back onto the surface (Example 15). Works while "
      "neighbouring control points are close compared with how much the surface bends between them; otherwise "
      "choose Straightest or Shortest", 2),
+    ('PROJECTION', "Projection",
+     "Metaballs and analytic surfaces only: the straight line between neighbouring points, moved onto the surface "
+     "point by point (Example 11 of the paper). Much faster than Shortest there, and close to it while the points "
+     "are near each other; on a mesh choose another", 4),
 )
 LAYOUT_ITEMS = (
     ('SINGLE', "One Curve", "One Bézier curve through all the control points, of degree one less than their number"),
@@ -157,6 +162,8 @@ def picked_controls(shape, indices, positions):
 
 def picked_vertices(picked, mesh_obj):
     """(vertex indices, local positions (k, 3), what they are) of picked vertices of the mesh."""
+    if mesh_obj.type != 'MESH':
+        raise manifolds.ManifoldError(f"{mesh_obj.name} has no vertices to pick: give positions on its surface")
     vertices = np.array([vertex.index for vertex in picked], dtype=np.int64)
     if mesh_obj.mode == 'EDIT':
         mesh_obj.update_from_editmode()                  # the vertices as they are in Edit Mode
@@ -186,8 +193,9 @@ def creation_job(geometry, indices, positions, options, progress=None):
 class MBEZIER_OT_add_mesh_curve(CurveOptions, InWorker, bpy.types.Operator):
     bl_idname = "mbezier.add_mesh_curve"
     bl_label = "Curve on Mesh"
-    bl_description = ("Add a Bézier curve on the active mesh's surface: through the vertices selected one by one "
-                      "in Edit Mode, or the selected empties (in the order of their names)")
+    bl_description = ("Add a Bézier curve on the active mesh's surface (or a metaball's, or an analytic sphere or "
+                      "torus empty's): through the vertices selected one by one in Edit Mode, or the selected "
+                      "empties (in the order of their names)")
     # From the menus the curve is made in the worker thread (InWorker): progress in the status
     # bar, and Esc cancels
     bl_options = {'REGISTER', 'UNDO'}
@@ -197,7 +205,7 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, InWorker, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'MESH'
+        return is_target(context.active_object)
 
     def _sources(self, context, mesh_obj):
         """Where the control points come from: (vertex indices of the mesh or None, positions in
@@ -208,9 +216,10 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, InWorker, bpy.types.Operator):
             return None, read_vectors(self.picked), f"{len(self.picked)} picked points"
         if len(self.picked_vertices):
             return picked_vertices(self.picked_vertices, mesh_obj)
-        if mesh_obj.mode == 'EDIT':
+        if mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH':
             return (*selected_vertices_in_order(mesh_obj), "the selected vertices")
-        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY'), key=lambda o: o.name)
+        empties = sorted((o for o in context.selected_objects if o.type == 'EMPTY' and o != mesh_obj),
+                         key=lambda o: o.name)
         if len(empties) >= 2:
             return None, to_local(mesh_obj, object_locations(empties)), f"{len(empties)} empties"
         raise manifolds.ManifoldError("no control points: select vertices one by one in Edit Mode, or two or "
@@ -222,12 +231,12 @@ class MBEZIER_OT_add_mesh_curve(CurveOptions, InWorker, bpy.types.Operator):
         mesh in Edit Mode leaves it). Returns the engine work, given a progress callback."""
         self.apply_preferences(context)
         mesh_obj = context.active_object
-        self.was_editing = mesh_obj.mode == 'EDIT'
+        self.was_editing = mesh_obj.mode == 'EDIT' and mesh_obj.type == 'MESH'
         indices, positions, self.source = self._sources(context, mesh_obj)
         if self.was_editing:
             bpy.ops.object.mode_set(mode='OBJECT')       # the surface with every modifier, as the artist sees it
         geometry = read_geometry(mesh_obj, context.evaluated_depsgraph_get())
-        self.apply_sizes(context, float(np.linalg.norm(geometry.vertices.max(axis=0) - geometry.vertices.min(axis=0))))
+        self.apply_sizes(context, geometry.size)
         self.mesh_name = mesh_obj.name
         options = SimpleNamespace(**{name: getattr(self, name) for name in CURVE_OPTIONS})
         return lambda progress: creation_job(geometry, indices, positions, options, progress)

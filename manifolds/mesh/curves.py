@@ -2,6 +2,7 @@
 engine with the chosen geodesic (Fig. 4 and 5 of the paper), lifted along the surface normal."""
 
 import hashlib
+import re
 
 import numpy as np
 
@@ -18,6 +19,8 @@ GEODESICS = ("SHORTEST", "LOCALLY_SHORTEST", "STRAIGHTEST", "TANGENT_PROJECTION"
 CONTINUED = ("SHORTEST", "LOCALLY_SHORTEST", "STRAIGHTEST")
 INTERPOLATE_NEEDS = ("Interpolate needs a geodesic that goes on past its end points: choose Shortest, Locally "
                      "Shortest or Straightest, or the Direct or Subdivision evaluation")
+PROJECTION_NEEDS = ("Projection works on metaballs and analytic surfaces only: on a mesh choose Shortest, Locally "
+                    "Shortest, Straightest or Tangent Projection")
 TANGENT_PROJECTION_FAILED = (
     "Tangent Projection failed: the surface bends too much between neighbouring control points for a step in "
     "the tangent plane to drop back onto it; add control points between them or move them closer, or choose "
@@ -99,7 +102,12 @@ def pinned_points(numbering, triangles, barycentric):
 
 
 def geodesic_function(surface, geodesic):
-    """The basic function Φ of a mesh surface for a geodesic kind."""
+    """The basic function Φ of a mesh surface for a geodesic kind; PROJECTION, on a surface that
+    has it (an implicit surface: Example 11's projected chord)."""
+    if geodesic == "PROJECTION":
+        if not hasattr(surface, "projection"):
+            raise ManifoldError(PROJECTION_NEEDS)
+        return surface.projection
     if geodesic not in GEODESICS:
         raise ManifoldError(f"geodesic: expected one of {', '.join(GEODESICS)}, got {geodesic!r}")
     return {"SHORTEST": surface.geodesic, "LOCALLY_SHORTEST": surface.locally_shortest_geodesic,
@@ -154,7 +162,7 @@ def evaluate_curve(surface, controls, geodesic="SHORTEST", layout="SINGLE", degr
     try:
         points = splines.evaluate(phi, segments, evaluation, samples, depth, progress)
     except ManifoldError as error:
-        if geodesic == "TANGENT_PROJECTION" and "tangent projection:" in str(error):
+        if geodesic == "TANGENT_PROJECTION" and re.search(r"tangent projection(\[[\d, ]*\])?:", str(error)):
             raise ManifoldError(TANGENT_PROJECTION_FAILED) from None
         raise
     positions = surface.positions(points)

@@ -257,3 +257,13 @@ def test_help_lists_the_three_subcommands(cli, capsys):
         assert f"    {subcommand} " in text
     assert cli.main(["curve", "--help"]) == 0
     assert "--controls C [C ...]" in capsys.readouterr().out
+
+
+def test_api_curve_on_a_metaball_from_positions(api, scene, manifold_error):
+    bpy.ops.object.metaball_add(type='BALL', radius=1.0, location=(0.0, 0.0, 0.0))
+    ball = bpy.context.active_object
+    curve = api.curve_on_mesh(ball, [(1.5, 0.0, 0.0), (0.0, 1.5, 0.3), (-1.4, 0.2, 0.0)], geodesic='PROJECTION',
+                              samples=17, offset=0.0)
+    assert curve.manifold_bezier.mesh == ball and len(api.world_points(curve)) == 17
+    with pytest.raises(manifold_error, match="no vertices to pick"):
+        api.curve_on_mesh(ball, [0, 1])
