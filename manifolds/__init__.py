@@ -8,21 +8,22 @@ CAGD 2013), in pure numpy. Knows nothing of Blender.
 
 from . import tolerances
 from .basic import BasicFunction, blend, conjugate, dynamical
-from .decasteljau import (aitken, bernstein_basis, bezier, c1_segments, composite, polygon,
-                          reflect_handle, subdivide, trace_by_subdivision)
+from .decasteljau import (aitken, ambient_curve, bernstein_basis, bezier, c1_segments, composite,
+                          lagrange_basis, polygon, reflect_handle, subdivide, trace_by_subdivision)
 from .errors import Interrupted, ManifoldError
 from .euclidean import Euclidean, PositiveReals
 from .product import Product
 from .rigid import RigidMotions
-from .rotations import Rotations
+from .rotations import Rotations, closest_rotation, continuous_signs, from_quaternions, to_quaternions
 from .space import Space
 from .spd import SPD, InvertibleMatrices
 from .sphere import Sphere
 from . import splines
 
 __all__ = [
-    "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "bernstein_basis", "bezier",
-    "c1_segments", "composite", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
+    "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "ambient_curve", "bernstein_basis", "bezier",
+    "c1_segments", "composite", "lagrange_basis", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
+    "closest_rotation", "continuous_signs", "from_quaternions", "to_quaternions",
     "Interrupted", "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
     "SPD", "InvertibleMatrices", "Sphere", "splines", "tolerances",
 ]

@@ -10,7 +10,7 @@ from math import comb
 import numpy as np
 
 from . import tolerances
-from .errors import ManifoldError, as_float_array
+from .errors import ManifoldError, as_count, as_float_array, first_index
 
 #: Evaluate at most about this many point coordinates per level at once, to stay in cache.
 CHUNK_FLOATS = 1 << 17
@@ -47,12 +47,33 @@ def _slice_controls(k, index):
     return (Ellipsis, index) + (slice(None),) * k
 
 
-def _triangle(phi, controls, level_parameters, keep_edges=False):
+def _call(phi, x, y, t, failure):
+    """Φ_t(x, y), with its errors (and numpy's linear algebra failing inside it) raised as a
+    ManifoldError by `failure(message, index)`, index into the batch of this call when known."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+            return phi(x, y, t)
+    except ManifoldError as error:
+        failure(str(error), error.index)
+    except np.linalg.LinAlgError as error:
+        failure(f"numpy's linear algebra failed ({error}): the points reaching this level are "
+                "beyond what float64 resolves here (overflowed or numerically singular)", None)
+
+
+def _unrepresentable(space, points):
+    """Batch mask: which points are not representable (overflowed to inf or nan, or underflowed
+    out of the space)."""
+    return ~space.representable(points)
+
+
+def _triangle(phi, controls, level_parameters, keep_edges=False, check=False, where=None):
     """Run the triangle of Definition 2 on controls ``(..., n+1, *S)``.
 
     `level_parameters(r)` gives the parameters of level r, broadcastable to ``(..., n+1-r)``.
     Returns the apex ``p_0^n`` and, with `keep_edges`, the lists of first and last points per level
-    (the two control polygons of de Casteljau subdivision).
+    (the two control polygons of de Casteljau subdivision). With `check`, a level whose points are
+    not representable raises; `where(index)` describes an index of a level's batch for messages:
+    a text (which curve and parameter) and the parameter t there.
     """
     k = phi.space.point_ndim
     first, last = [], []
@@ -62,12 +83,26 @@ def _triangle(phi, controls, level_parameters, keep_edges=False):
         if keep_edges:
             first.append(level[_slice_controls(k, 0)])
             last.append(level[_slice_controls(k, -1)])
-        try:
-            level = phi(level[_slice_controls(k, slice(None, -1))],
-                        level[_slice_controls(k, slice(1, None))], level_parameters(r))
-        except ManifoldError as error:
+        left, right = level[_slice_controls(k, slice(None, -1))], level[_slice_controls(k, slice(1, None))]
+        s = level_parameters(r)
+
+        def failure(message, index, r=r, s=s, shape=left.shape[:left.ndim - k]):
+            at = ""
+            if index is not None and len(index) == len(shape):
+                at, t_value = where(index) if where is not None else ("", None)
+                value = float(np.broadcast_to(s, shape)[index])
+                if value != t_value:
+                    at += f" (Φ's parameter {value:.6g})"
             raise ManifoldError(f"Φ = {phi.name} failed at level {r} of {n} of the de Casteljau "
-                                f"triangle: {error}") from None
+                                f"triangle{at}: {message}", index) from None
+
+        level = _call(phi, left, right, s, failure)
+        if check:
+            bad = _unrepresentable(phi.space, level)
+            if np.any(bad):
+                failure("the result is not representable in float64 (it overflowed: the control "
+                        "points are too far apart or too large, or Φ was evaluated too far beyond "
+                        "its segment)", first_index(bad))
     apex = level[_slice_controls(k, 0)]
     if keep_edges:
         first.append(apex)
@@ -80,14 +115,25 @@ def _evaluate(phi, controls, t, parameters_for_chunk):
     k = phi.space.point_ndim
     axis = _control_axis(phi, controls)
     batch, n_controls = controls.shape[:axis], controls.shape[axis]
+    out = np.empty(batch + (len(t),) + phi.space.point_shape)
+    if out.size == 0:
+        return out
     per_t = max(1, n_controls * phi.space.point_size * int(np.prod(batch, dtype=int)))
     chunk = max(1, CHUNK_FLOATS // per_t)
     expanded = np.expand_dims(controls, axis)
-    out = np.empty(batch + (len(t),) + phi.space.point_shape)
     for start in range(0, len(t), chunk):
         tc = t[start:start + chunk]
         shape = batch + (len(tc), n_controls) + phi.space.point_shape
-        apex, _, _ = _triangle(phi, np.broadcast_to(expanded, shape), parameters_for_chunk(tc))
+        level_parameters = parameters_for_chunk(tc)
+
+        def where(index, tc=tc):
+            curve = f" of curve {index[:axis]}" if axis else ""
+            value = float(tc[index[axis]])
+            return f" at t = {value:.6g}{curve}", value
+
+        apex, _, _ = _triangle(phi, np.broadcast_to(expanded, shape), level_parameters, where=where)
+        if np.any(_unrepresentable(phi.space, apex)):  # find the level that overflowed, and say so
+            _triangle(phi, np.broadcast_to(expanded, shape), level_parameters, check=True, where=where)
         out[_slice_controls(k, slice(start, start + len(tc)))] = apex
     return out
 
@@ -102,23 +148,42 @@ def bezier(phi, points, t):
     return _evaluate(phi, controls, t, lambda tc: (lambda r: tc[:, None]))
 
 
+def validate_knots(knots, count, name="knots"):
+    """`count` strictly increasing knots, no two closer than KNOT_SPACING of their span."""
+    knots = as_float_array(knots, name)
+    if knots.shape != (count,):
+        raise ManifoldError(f"{name}: expected {count} knots for {count} control points, got shape {knots.shape}")
+    steps = np.diff(knots)
+    if np.any(steps <= 0):
+        i = int(np.argmax(steps <= 0))
+        raise ManifoldError(f"{name}: must be strictly increasing, but {name}[{i}] = {knots[i]:g} "
+                            f">= {name}[{i + 1}] = {knots[i + 1]:g}")
+    span = knots[-1] - knots[0]
+    if not np.isfinite(span):
+        raise ManifoldError(f"{name}: the span {knots[0]:g} … {knots[-1]:g} overflows float64")
+    close = steps < tolerances.KNOT_SPACING * span
+    if np.any(close):
+        i = int(np.argmax(close))
+        raise ManifoldError(
+            f"{name}: {name}[{i}] = {knots[i]:.17g} and {name}[{i + 1}] = {knots[i + 1]:.17g} are "
+            f"{steps[i]:.3g} apart, under {tolerances.KNOT_SPACING:g} of the span {span:.3g}: "
+            "interpolation would evaluate Φ at parameters up to span / gap, where every rounding "
+            "error is multiplied as much")
+    return knots
+
+
 def aitken(phi, points, t, knots=None):
     """Aitken's interpolating variant of Definition 2: p(t_i) = p_i for knots t_0 < … < t_n.
 
     Level r uses Φ at (t − t_i) / (t_{i+r} − t_i), which leaves [0, 1]: Φ must extend beyond the
     segment (true for every dynamical Φ whose f is defined on the vectors reached).
-    knots default to i / n; t must lie in [t_0, t_n].
+    knots default to i / n (no two closer than tolerances.KNOT_SPACING of their span); t must lie
+    in [t_0, t_n].
     """
     controls = validate_controls(phi, points)
     n = controls.shape[_control_axis(phi, controls)] - 1
-    knots = np.linspace(0.0, 1.0, n + 1) if knots is None else as_float_array(knots, "knots")
-    if knots.shape != (n + 1,):
-        raise ManifoldError(f"knots: expected {n + 1} knots for {n + 1} control points, got shape {knots.shape}")
+    knots = np.linspace(0.0, 1.0, n + 1) if knots is None else validate_knots(knots, n + 1)
     steps = np.diff(knots)
-    if np.any(steps <= 0):
-        i = int(np.argmax(steps <= 0))
-        raise ManifoldError(f"knots: must be strictly increasing, but knots[{i}] = {knots[i]:g} "
-                            f">= knots[{i + 1}] = {knots[i + 1]:g}")
     t = validate_parameters(t, knots[0], knots[-1])
 
     def parameters_for_chunk(tc):
@@ -131,26 +196,39 @@ def aitken(phi, points, t, knots=None):
     except ManifoldError as error:
         reach = max(abs(knots[-1] - knots[0]) / step for step in steps)
         raise ManifoldError(f"Aitken's algorithm evaluates Φ beyond its segment (parameters up to "
-                            f"±{reach:.3g}), which {phi.name} does not allow here: {error}") from None
+                            f"±{reach:.3g}), which {phi.name} does not allow here: {error}",
+                            error.index) from None
 
 
 def polygon(phi, points, samples=16):
     """The control polygon L(p_0, …, p_n) of Definition 3: each segment sampled at `samples`
     parameters. Returns ``(..., n, samples, *S)``."""
     controls = validate_controls(phi, points)
+    samples = as_count(samples, "samples", 2)
     k = phi.space.point_ndim
     axis = _control_axis(phi, controls)
-    t = np.linspace(0.0, 1.0, int(samples))
+    t = np.linspace(0.0, 1.0, samples)
     shape = controls.shape[:axis] + (controls.shape[axis] - 1, len(t)) + phi.space.point_shape
+    if int(np.prod(shape, dtype=int)) == 0:
+        return np.empty(shape)
     x, y = (np.broadcast_to(np.expand_dims(controls[_slice_controls(k, part)], axis + 1), shape)
             for part in (slice(None, -1), slice(1, None)))
-    return phi(x, y, t)
+
+    def failure(message, index):
+        raise ManifoldError(f"Φ = {phi.name} failed on the control polygon: {message}", index) from None
+
+    return _call(phi, x, y, t, failure)
 
 
 def _subdivide(phi, controls, s):
-    _, first, last = _triangle(phi, controls, lambda r: s, keep_edges=True)
     axis = _control_axis(phi, controls)
-    return np.stack(first, axis=axis), np.stack(last[::-1], axis=axis)
+    if controls.size == 0:
+        return controls.copy(), controls.copy()
+    _, first, last = _triangle(phi, controls, lambda r: s, keep_edges=True)
+    left, right = np.stack(first, axis=axis), np.stack(last[::-1], axis=axis)
+    if np.any(_unrepresentable(phi.space, left)) or np.any(_unrepresentable(phi.space, right)):
+        _triangle(phi, controls, lambda r: s, check=True)
+    return left, right
 
 
 def subdivide(phi, points, s=0.5):
@@ -169,12 +247,11 @@ def trace_by_subdivision(phi, points, depth):
     original control polygon is large.
     """
     controls = validate_controls(phi, points)
-    if not 0 <= int(depth) <= 24:
-        raise ManifoldError(f"depth: must be between 0 and 24, got {depth}")
+    depth = as_count(depth, "depth", 0, 24)
     k = phi.space.point_ndim
     axis = _control_axis(phi, controls)
     polygons = np.expand_dims(controls, axis)  # (..., K=1, n+1, *S)
-    for _ in range(int(depth)):
+    for _ in range(depth):
         pair = np.stack(_subdivide(phi, polygons, 0.5), axis=axis + 1)  # (..., K, 2, n+1, *S)
         polygons = pair.reshape(pair.shape[:axis] + (-1,) + pair.shape[axis + 2:])
     starts = polygons[_slice_controls(k, 0)]  # (..., K, *S)
@@ -188,6 +265,37 @@ def bernstein_basis(n, t):
     i = np.arange(n + 1)
     binomial = np.array([comb(n, j) for j in range(n + 1)], dtype=np.float64)
     return binomial * t ** i * (1.0 - t) ** (n - i)
+
+
+def lagrange_basis(knots, t):
+    """The Lagrange polynomials L_0 … L_n of `knots` at `t`: ``(T, n+1)``, L_i(t_j) = δ_ij."""
+    knots = np.asarray(knots, dtype=np.float64)
+    t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    out = np.ones((len(t), len(knots)))
+    for i in range(len(knots)):
+        for j in range(len(knots)):
+            if j != i:
+                out[:, i] *= (t - knots[j]) / (knots[i] - knots[j])
+    return out
+
+
+def ambient_curve(space, points, t, knots=None):
+    """Σ w_i(t) p_i of control points of a matrix space taken as plain arrays: the Bernstein
+    weights (the ambient Bézier curve of Example 16) or, with `knots`, the Lagrange weights (the
+    ambient interpolant, through p_i at t_i). points ``(..., n+1, *S)``; returns ``(..., T, *S)``;
+    a closest-point projection makes it a curve on the space."""
+    controls = validate_controls(space.geodesic, points)
+    count = controls.shape[_control_axis(space.geodesic, controls)]
+    if knots is None:
+        t = validate_parameters(t)
+        weights = bernstein_basis(count - 1, t)
+    else:
+        knots = validate_knots(knots, count)
+        t = validate_parameters(t, knots[0], knots[-1])
+        weights = lagrange_basis(knots, t)
+    flat = controls.reshape(controls.shape[:controls.ndim - space.point_ndim] + (-1,))
+    curve = np.einsum("ti,...id->...td", weights, flat)
+    return curve.reshape(curve.shape[:-1] + space.point_shape)
 
 
 def _segments(phi, segments):
@@ -238,8 +346,7 @@ def composite(phi, segments, samples):
     segment, as one polyline ``(S * (samples − 1) + 1, *S)`` without repeated junctions."""
     controls, _ = _segments(phi, segments)
     _check_chained(phi, controls)
-    if int(samples) < 2:
-        raise ManifoldError(f"samples: need at least 2 per segment, got {samples}")
-    curves = bezier(phi, controls, np.linspace(0.0, 1.0, int(samples)))  # (S, T, *S)
+    samples = as_count(samples, "samples", 2)
+    curves = bezier(phi, controls, np.linspace(0.0, 1.0, samples))  # (S, T, *S)
     body = curves[:, :-1].reshape((-1,) + phi.space.point_shape)
     return np.concatenate([body, curves[-1, -1:]], axis=0)

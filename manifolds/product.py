@@ -4,7 +4,7 @@ the de Casteljau engine sees one array of shape (..., D) with D = Σ size(M_i)."
 import numpy as np
 
 from .basic import BasicFunction
-from .errors import ManifoldError
+from .errors import ManifoldError, check_trailing_shape
 from .space import Space
 
 
@@ -19,21 +19,33 @@ class Product(Space):
         self.point_shape = (int(self.offsets[-1]),)
 
     def split(self, x):
-        """The factors of points ``(..., D)``, each reshaped to ``(..., *factor.point_shape)``."""
+        """The factors of points ``(..., D)``, each reshaped to ``(..., *factor.point_shape)``
+        (an empty batch gives empty factors)."""
         x = np.asarray(x, dtype=np.float64)
+        check_trailing_shape(x, self.point_shape, "points", self.name)
         batch = x.shape[:-1]
         return [x[..., a:b].reshape(batch + f.point_shape)
                 for f, a, b in zip(self.factors, self.offsets[:-1], self.offsets[1:])]
 
     def join(self, parts):
         """Inverse of split: factor arrays with a common batch shape to ``(..., D)``."""
+        if len(parts) != len(self.factors):
+            raise ManifoldError(f"join: expected {len(self.factors)} factor arrays for {self.name}, got {len(parts)}")
         parts = [np.asarray(p, dtype=np.float64) for p in parts]
+        for i, (f, p) in enumerate(zip(self.factors, parts)):
+            check_trailing_shape(p, f.point_shape, f"factor {i}", f.name)
         batch = np.broadcast_shapes(*(p.shape[:p.ndim - f.point_ndim] for f, p in zip(self.factors, parts)))
-        return np.concatenate([np.broadcast_to(p, batch + f.point_shape).reshape(batch + (-1,))
+        return np.concatenate([np.broadcast_to(p, batch + f.point_shape).reshape(batch + (f.point_size,))
                                for f, p in zip(self.factors, parts)], axis=-1)
 
     def _map(self, method, *arrays):
         return [getattr(f, method)(*args) for f, *args in zip(self.factors, *map(self.split, arrays))]
+
+    def representable(self, x):
+        ok = super().representable(x)
+        for factor, part in zip(self.factors, self.split(x)):
+            ok = ok & factor.representable(part)
+        return ok
 
     def conditions(self, x):
         for i, (factor, part) in enumerate(zip(self.factors, self.split(x))):

@@ -80,17 +80,33 @@ class Space:
         """
         array = as_float_array(points, name)
         check_trailing_shape(array, self.point_shape, name, self.name)
-        for condition, residual in self.conditions(array):
-            fail_where(residual > tol, name, f"must satisfy {condition} (tolerance {tol:g})", residual)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge entries give an inf residual
+            for condition, residual in self.conditions(array):
+                fail_where(~(residual <= tol), name, f"must satisfy {condition} (tolerance {tol:g})", residual)
         return self.project(array)
 
     def contains(self, points, tol=tolerances.MEMBERSHIP):
-        """Boolean array (batch shape): which points lie on the manifold within `tol`."""
-        array = np.asarray(points, dtype=np.float64)
-        ok = np.all(np.isfinite(array.reshape(array.shape[:array.ndim - self.point_ndim] + (-1,))), axis=-1)
-        for _, residual in self.conditions(array):
-            ok &= residual <= tol
+        """Boolean array (batch shape): which points lie on the manifold within `tol` (complex
+        entries count as off it unless their imaginary parts are 0)."""
+        array = np.asarray(points)
+        real = np.ones(array.shape[:array.ndim - self.point_ndim], dtype=bool)
+        if np.iscomplexobj(array):
+            real = np.all((array.imag == 0).reshape(real.shape + (-1,)), axis=-1)
+            array = array.real
+        array = np.asarray(array, dtype=np.float64)
+        ok = real & self.representable(array)
+        with np.errstate(all="ignore"):
+            # non-finite points are already out; zeros stand in for them so no condition sees a nan
+            for _, residual in self.conditions(np.where(ok.reshape(ok.shape + (1,) * self.point_ndim),
+                                                        array, 0.0)):
+                ok &= residual <= tol
         return ok
+
+    def representable(self, x):
+        """Boolean array (batch shape): which points float64 holds (all coordinates finite; spaces
+        whose points can also underflow out of them say so)."""
+        x = np.asarray(x)
+        return np.all(np.isfinite(x.reshape(x.shape[:x.ndim - self.point_ndim] + (-1,))), axis=-1)
 
     # -- random data for tests --------------------------------------------------------------
     def random(self, rng, size=()):

@@ -11,8 +11,8 @@ import numpy as np
 
 from . import tolerances
 from .basic import BasicFunction
-from .errors import fail_where
-from .linalg import inverse_and_det, symmetric_function, symmetrize, transpose
+from .errors import ManifoldError, as_count, fail_where
+from .linalg import condition_numbers, solve, solve_and_condition, symmetrize, transpose
 from .space import Space, batch_shape
 
 
@@ -20,61 +20,85 @@ def _scale(x):
     return np.maximum(np.abs(x).max(axis=(-2, -1)), np.finfo(float).tiny)
 
 
-def _singular(det, m):
-    """Which determinants of (..., n, n) matrices are below SINGULAR relative to their scale."""
-    return ~(np.abs(det) > tolerances.SINGULAR * _scale(m) ** m.shape[-1])
+def _cholesky(x, name):
+    """Lower Cholesky factors of SPD matrices (..., n, n); a ManifoldError naming the first matrix
+    that is not numerically positive definite (numpy fails the whole batch at once)."""
+    try:
+        return np.linalg.cholesky(x)
+    except np.linalg.LinAlgError:
+        pass
+    finite = np.all(np.isfinite(x), axis=(-2, -1))
+    with np.errstate(all="ignore"):
+        w = np.linalg.eigvalsh(np.where(finite[..., None, None], symmetrize(x), np.eye(x.shape[-1])))
+    bad = ~finite | ~(w[..., 0] > np.finfo(float).eps * x.shape[-1] * np.abs(w[..., -1]))
+    fail_where(bad, name, "not numerically positive definite: its condition number is beyond what "
+               f"float64 resolves (SPD points are accepted up to {tolerances.SPD_CONDITION:g})")
+    raise ManifoldError(f"{name}: not numerically positive definite (Cholesky failed)")
 
 
-def _sqrt_and_inverse_sqrt(x):
-    w, v = np.linalg.eigh(x)
-    root = np.sqrt(w)
-    return ((v * root[..., None, :]) @ transpose(v), (v / root[..., None, :]) @ transpose(v))
+def _relative_frame(x, y, name):
+    """x = L Lᵀ and L⁻¹ y L⁻ᵀ = U diag(σ²) Uᵀ from the singular values of B = L⁻¹ L_y (y = L_y L_yᵀ).
+
+    σ² are the eigenvalues of x⁻¹ y. From B they carry a relative error of about eps · sqrt(κ)
+    for κ = κ(x⁻¹ y), and never turn negative; an eigendecomposition of L⁻¹ y L⁻ᵀ itself has
+    error eps · κ relative to the smallest (and rounds it below 0 near κ = 1e16)."""
+    low = _cholesky(x, f"{name}: x")
+    u, sigma, _ = np.linalg.svd(solve(low, _cholesky(y, f"{name}: y")))
+    return low, u, sigma
 
 
 class SPD(Space):
+    """SPD(n): points with condition number λ_max/λ_min up to tolerances.SPD_CONDITION (1e8).
+
+    Every map is computed from Cholesky factors: exp, log and the geodesic are
+    congruence-equivariant (A x Aᵀ for any invertible A), so x = L Lᵀ may stand in for x^{1/2}."""
+
     def __init__(self, n=3):
-        self.n = int(n)
+        self.n = as_count(n, "SPD size", 1)
         self.name = f"SPD({self.n})"
         self.point_shape = (self.n, self.n)
 
     def conditions(self, x):
         yield "x = xᵀ (symmetric)", np.abs(x - transpose(x)).max(axis=(-2, -1)) / _scale(x)
-        smallest = np.linalg.eigvalsh(symmetrize(x))[..., 0]
-        yield "all eigenvalues > 0 (positive definite)", np.where(
-            smallest > tolerances.SINGULAR * _scale(x), 0.0, np.inf)
+        w = np.linalg.eigvalsh(symmetrize(x))
+        yield "all eigenvalues > 0 (positive definite)", np.where(w[..., 0] > 0, 0.0, np.inf)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = w[..., -1] / w[..., 0]
+        yield (f"condition number λ_max/λ_min ≤ {tolerances.SPD_CONDITION:g} (beyond it rounding "
+               "in the matrix alone moves every answer by more than 1e-8)"), \
+            np.where((w[..., 0] <= 0) | (kappa <= tolerances.SPD_CONDITION), 0.0, np.inf)
 
     def project(self, x):
         return symmetrize(x)
 
-    def _congruence(self, x, v, fn):
-        """x^{1/2} fn(x^{-1/2} v x^{-1/2}) x^{1/2}."""
-        root, inv_root = _sqrt_and_inverse_sqrt(x)
-        return symmetrize(root @ symmetric_function(symmetrize(inv_root @ v @ inv_root), fn) @ root)
-
     def exp(self, x, v):
-        """Exp(x, v) = x^{1/2} exp(x^{-1/2} v x^{-1/2}) x^{1/2}."""
-        return self._congruence(x, v, np.exp)
+        """Exp(x, v) = x^{1/2} exp(x^{-1/2} v x^{-1/2}) x^{1/2} = L exp(L⁻¹ v L⁻ᵀ) Lᵀ."""
+        low = _cholesky(x, "exp(x, v): x")
+        middle = solve(low, transpose(solve(low, v)))
+        w, u = np.linalg.eigh(symmetrize(middle))
+        frame = low @ u
+        return symmetrize((frame * np.exp(w)[..., None, :]) @ transpose(frame))
 
     def log(self, x, y):
-        """Log(x, y) = x^{1/2} log(x^{-1/2} y x^{-1/2}) x^{1/2}."""
-        return self._congruence(x, y, np.log)
+        """Log(x, y) = x^{1/2} log(x^{-1/2} y x^{-1/2}) x^{1/2} = L U diag(2 log σ) Uᵀ Lᵀ."""
+        low, u, sigma = _relative_frame(x, y, "log(x, y)")
+        frame = low @ u
+        return symmetrize((frame * (2.0 * np.log(sigma))[..., None, :]) @ transpose(frame))
 
     def dist(self, x, y):
-        """d(x, y) = ‖log(x^{-1/2} y x^{-1/2})‖_F."""
-        _, inv_root = _sqrt_and_inverse_sqrt(x)
-        w = np.linalg.eigvalsh(symmetrize(inv_root @ y @ inv_root))
-        return np.sqrt(np.sum(np.log(w) ** 2, axis=-1))
+        """d(x, y) = ‖log(x^{-1/2} y x^{-1/2})‖_F = sqrt(Σ (2 log σ_i)²)."""
+        low = _cholesky(x, "dist(x, y): x")
+        sigma = np.linalg.svd(solve(low, _cholesky(y, "dist(x, y): y")), compute_uv=False)
+        return np.sqrt(np.sum((2.0 * np.log(sigma)) ** 2, axis=-1))
 
     def geodesic_segment(self, x, y, t):
         """Φ_t(x, y) = x^{1/2} (x^{-1/2} y x^{-1/2})^t x^{1/2} (Example 18, with the exponent's
-        typo mended), computed with the Cholesky factor L of x in place of x^{1/2}: the geodesic is
-        congruence-equivariant, so any factor x = L Lᵀ gives the same matrix."""
-        low = np.linalg.cholesky(x)
-        middle = np.linalg.solve(low, transpose(np.linalg.solve(low, y)))
+        typo mended) = L U diag(σ^{2t}) Uᵀ Lᵀ: the geodesic is congruence-equivariant, so the
+        Cholesky factor L of x stands in for x^{1/2}."""
+        low, u, sigma = _relative_frame(x, y, "geodesic(x, y)")
         t = np.asarray(t, dtype=np.float64)[..., None]
-        w, v = np.linalg.eigh(symmetrize(middle))
-        power = (v * (w ** t)[..., None, :]) @ transpose(v)
-        return symmetrize(low @ power @ transpose(low))
+        frame = low @ u
+        return symmetrize((frame * (sigma ** (2.0 * t))[..., None, :]) @ transpose(frame))
 
     def random(self, rng, size=()):
         a = rng.normal(size=batch_shape(size) + self.point_shape)
@@ -89,12 +113,14 @@ class InvertibleMatrices(Space):
     basic functions of Example 4. Convexity keeps (1 − t) y + t x invertible; it is checked."""
 
     def __init__(self, n=3):
-        self.n = int(n)
+        self.n = as_count(n, "matrix size", 1)
         self.name = f"GL({self.n})"
         self.point_shape = (self.n, self.n)
 
     def conditions(self, x):
-        yield "det x ≠ 0 (invertible)", np.where(_singular(np.linalg.det(x), x), np.inf, 0.0)
+        # scale-free: diag(1, 5e-4, …) is as invertible as the identity scaled
+        yield (f"det x ≠ 0 (invertible: condition number σ_max/σ_min ≤ {tolerances.CONDITION:g})",
+               np.where(condition_numbers(x) <= tolerances.CONDITION, 0.0, np.inf))
 
     def exp(self, x, v):
         return x + v
@@ -108,14 +134,18 @@ class InvertibleMatrices(Space):
     def geodesic_segment(self, x, y, t):
         return x + self.expand(t) * (y - x)
 
-    def _inverse_mean(self, x, y, t):
-        """((1 − t) y + t x)⁻¹, raising where the mean is singular."""
+    def _solve_mean(self, x, y, t, *columns):
+        """m⁻¹ c for m = (1 − t) y + t x and each of `columns`, by one LU solve; raises where m's
+        condition number κ_∞ exceeds n · CONDITION (σ_max/σ_min above CONDITION for certain)."""
         t = self.expand(t)
         mean = (1.0 - t) * y + t * x
-        inverse, det = inverse_and_det(mean)
-        fail_where(_singular(det, mean), "rational segment", "(1 − t) y + t x is singular: "
-                   "the control points are not in a convex subset of GL(n)")
-        return inverse
+        rhs = np.concatenate(np.broadcast_arrays(*columns), axis=-1)
+        solved, kappa = solve_and_condition(mean, rhs)
+        fail_where(~(kappa <= self.n * tolerances.CONDITION), "rational segment",
+                   "(1 − t) y + t x is singular: the control points are not in a convex subset of "
+                   "GL(n)", kappa)
+        n = self.n
+        return [solved[..., i * n:(i + 1) * n] for i in range(len(columns))]
 
     # Both rational forms of Example 4 equal the matrix harmonic interpolation
     # ((1 − t) x⁻¹ + t y⁻¹)⁻¹, since x m⁻¹ y = (y⁻¹ m x⁻¹)⁻¹ = y m⁻¹ x: so both are symmetric, and
@@ -123,7 +153,7 @@ class InvertibleMatrices(Space):
     @cached_property
     def rational(self):
         """Φ_t(x, y) = x ((1 − t) y + t x)⁻¹ y (Example 4)."""
-        return BasicFunction(lambda x, y, t: x @ self._inverse_mean(x, y, t) @ y, self, "rational",
+        return BasicFunction(lambda x, y, t: x @ self._solve_mean(x, y, t, y)[0], self, "rational",
                              symmetric=True)
 
     @cached_property
@@ -131,8 +161,8 @@ class InvertibleMatrices(Space):
         """Φ_t(x, y) = ½ (x m⁻¹ y + y m⁻¹ x), m = (1 − t) y + t x (Example 4)."""
 
         def segment(x, y, t):
-            inverse = self._inverse_mean(x, y, t)
-            return 0.5 * (x @ inverse @ y + y @ inverse @ x)
+            over_y, over_x = self._solve_mean(x, y, t, y, x)
+            return 0.5 * (x @ over_y + y @ over_x)
 
         return BasicFunction(segment, self, "rational symmetric", symmetric=True)
 

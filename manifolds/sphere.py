@@ -10,8 +10,9 @@ import numpy as np
 
 from . import tolerances
 from .basic import conjugate, dynamical
-from .errors import fail_where
+from .errors import as_count, as_float_array, fail_where
 from .euclidean import Euclidean
+from .linalg import sin_over
 from .space import Space, batch_shape
 
 
@@ -40,7 +41,8 @@ def _sin_ratios(t, angle):
 
 class Sphere(Space):
     def __init__(self, dim=2):
-        self.dim = int(dim)
+        # S^0 is two points with no segment between them
+        self.dim = as_count(dim, "sphere dimension", 1)
         self.name = f"S^{self.dim}"
         self.point_shape = (self.dim + 1,)
 
@@ -52,7 +54,7 @@ class Sphere(Space):
 
     def from_directions(self, vectors, name="directions"):
         """Unit vectors v / |v| of non-zero ambient vectors (e.g. positions seen from the centre)."""
-        vectors = np.asarray(vectors, dtype=np.float64)
+        vectors = as_float_array(vectors, name)
         length = _norm(vectors)
         fail_where(~(length > tolerances.SINGULAR), name, "a zero vector has no direction")
         return self.check(vectors / length[..., None], name)
@@ -69,8 +71,9 @@ class Sphere(Space):
                        "antipodal points: log and the geodesic between them are undefined", angle)
 
     def exp(self, x, v):
+        # sin and cos of the same rounded length: the result stays unit however long v is
         length = _norm(v)[..., None]
-        return np.cos(length) * x + np.sinc(length / np.pi) * v
+        return np.cos(length) * x + sin_over(length) * v
 
     def log(self, x, y):
         angle = self.angle(x, y)
@@ -79,11 +82,18 @@ class Sphere(Space):
         return direction / np.sinc(angle / np.pi)[..., None]
 
     def geodesic_segment(self, x, y, t):
-        """Φ_t = sin((1−t)φ)/sin φ x + sin(tφ)/sin φ y (Example 15)."""
+        """Φ_t = sin((1−t)φ)/sin φ x + sin(tφ)/sin φ y (Example 15). Beyond [0, 1] (Aitken's
+        algorithm) as exp(x, t log(x, y)) = cos(tφ) x + sin(tφ) u, which stays on the sphere however
+        far t goes, where the two weights would lose their balance."""
         angle = self.angle(x, y)
         self._check_not_antipodal(angle, "geodesic(x, y)")
-        w0, w1 = _sin_ratios(np.asarray(t, dtype=np.float64), angle)
-        return w0[..., None] * x + w1[..., None] * y
+        t = np.asarray(t, dtype=np.float64)
+        w0, w1 = _sin_ratios(t, angle)
+        inside = w0[..., None] * x + w1[..., None] * y
+        beyond = (t < 0) | (t > 1)
+        if not np.any(beyond):
+            return inside
+        return np.where(beyond[..., None], self.exp(x, t[..., None] * self.log(x, y)), inside)
 
     # -- Example 15: orthogonal projection onto the tangent plane and its local inverse ---------
     def tangent_projection_log(self, x, y):

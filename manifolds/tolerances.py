@@ -12,8 +12,29 @@ MEMBERSHIP = 1e-6
 #: this, log is not unique and a geodesic segment is not defined.
 CUT_LOCUS = 1e-6
 
-#: Below this angle (radians) the closed forms switch to their Taylor series (sin θ / θ and kin).
+#: Below this angle (radians) the sphere's segment weights switch to their Taylor series.
 SMALL_ANGLE = 1e-4
 
-#: Smallest |det| (relative to the matrix scale) that still counts as invertible.
+#: Below this angle (radians) the SO(3) and SE(3) coefficients with cancelling closed forms,
+#: (θ − sin θ)/θ³ and (1 − (θ/2) cot(θ/2))/θ², use their Taylor series (to θ^16, error under 1e-19
+#: there); at and above it the closed forms lose at most a few units of rounding.
+SERIES_ANGLE = 1.0
+
+#: Smallest length (relative to the scale) that still counts as non-zero (sphere directions,
+#: triangle areas).
 SINGULAR = 1e-12
+
+#: Largest condition number σ_max/σ_min of a matrix that counts as invertible (InvertibleMatrices,
+#: the rational functions of Example 4, the closest-point projection of Example 16). Results lose
+#: about log10 of it in digits.
+CONDITION = 1e12
+
+#: Largest condition number λ_max/λ_min of an SPD(n) point. The affine-invariant maps are computed
+#: from Cholesky factors and singular values, whose error in the affine-invariant distance is about
+#: 1e-16 · κ: at most about 1e-8 at this bound. Beyond it, rounding in the input alone moves the
+#: answer by more than that, and past 1e16 the matrix is not numerically positive definite.
+SPD_CONDITION = 1e8
+
+#: Smallest gap between consecutive Aitken knots, relative to their span. Level r evaluates Φ at
+#: parameters up to span / gap, which multiplies every rounding error by as much.
+KNOT_SPACING = 1e-9
