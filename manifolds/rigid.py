@@ -133,14 +133,22 @@ class RigidMotions(Space):
     @cached_property
     def cayley(self):
         """Φ_t(x, y): the rotation by Cayley's map, x_q cay(t cay⁻¹(x_qᵀ y_q)) (Example 17), the
-        translation on the straight line; dynamical with f(x, [[h, u]]) = [[x_q cay(h), x_b + u]] and
-        g(x, y) = [[cay⁻¹(x_qᵀ y_q), y_b − x_b]] (u in world coordinates, as for the product metric).
-        Rational; not symmetric (Cayley's is not)."""
+        translation on the straight line. Rational; not symmetric (Cayley's is not). Dynamical,
+        with tangent vectors as this space takes them (the translation's velocity u in world
+        coordinates for the product metric, x_q u for the screw one): f(x, [[h, u]]) =
+        [[x_q cay(h), x_b + u or x_b + x_q u]], g its inverse."""
+        def world(x, u):
+            return u if self.metric == "product" else np.einsum("...ij,...j->...i", x[..., :3, :3], u)
+
+        def local(x, d):
+            return d if self.metric == "product" else np.einsum("...ji,...j->...i", x[..., :3, :3], d)
+
         def f(x, v):
-            return assemble(_SO3.cayley_exp(x[..., :3, :3], v[..., :3, :3]), x[..., :3, 3] + v[..., :3, 3])
+            return assemble(_SO3.cayley_exp(x[..., :3, :3], v[..., :3, :3]), x[..., :3, 3] + world(x, v[..., :3, 3]))
 
         def g(x, y):
-            return assemble(_SO3.cayley_log(x[..., :3, :3], y[..., :3, :3]), y[..., :3, 3] - x[..., :3, 3], 0.0)
+            return assemble(_SO3.cayley_log(x[..., :3, :3], y[..., :3, :3]),
+                            local(x, y[..., :3, 3] - x[..., :3, 3]), 0.0)
 
         return dynamical(f, g, self, "Cayley")
 

@@ -95,6 +95,7 @@ def _away_from_north_pole(rng):
 
 S2, S3, R3, R2 = mf.Sphere(2), mf.Sphere(3), mf.Euclidean(3), mf.Euclidean(2)
 SO3, SE3, SPD3, SPD2, RPLUS = mf.Rotations(), mf.RigidMotions(), mf.SPD(3), mf.SPD(2), mf.PositiveReals()
+SE3_PRODUCT = mf.RigidMotions("product")
 GL3 = mf.InvertibleMatrices(3)
 CANAL = mf.Product(mf.Euclidean(3), mf.PositiveReals(), mf.Sphere(2))
 
@@ -108,7 +109,14 @@ CASES = [
          base=_away_from_north_pole),
     Case("SO3 geodesic", SO3.geodesic, 0.7, _left_translate(SO3)),
     Case("SO3 Cayley", SO3.cayley, 0.7, _left_translate(SO3)),
+    Case("SO3 projected chord", SO3.projected_chord, 0.5, _left_translate(SO3), segmenting=False,
+         ambient_g=False),
     Case("SE3 geodesic", SE3.geodesic, 0.7, _left_translate(SE3)),
+    # Cayley's rotation runs at its own rate against the linear translation: the segment from a
+    # point of L(x, z) to z leaves L(x, z), so these dynamical Φ are not segmenting
+    Case("SE3 Cayley", SE3.cayley, 0.7, _left_translate(SE3), segmenting=False),
+    Case("SO3xR3 geodesic", SE3_PRODUCT.geodesic, 0.7, _left_translate(SE3_PRODUCT)),
+    Case("SO3xR3 Cayley", SE3_PRODUCT.cayley, 0.7, _left_translate(SE3_PRODUCT), segmenting=False),
     Case("SE3 projected chord", SE3.projected_chord, 0.5, _left_translate(SE3), segmenting=False,
          ambient_g=False),
     Case("SPD3 geodesic", SPD3.geodesic, 0.6, _congruence),

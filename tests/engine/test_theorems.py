@@ -102,7 +102,7 @@ def test_dynamical_pair_identities(case, rng):
     assert relative_error(phi(x, y, 0.3), phi.f(x, expand(0.3) * v)) < 1e-12
 
 
-@pytest.mark.parametrize("case", [c for c in CASES if c.phi.dynamical], ids=lambda c: c.name)
+@pytest.mark.parametrize("case", [c for c in CASES if c.phi.dynamical and c.segmenting], ids=lambda c: c.name)
 def test_dynamical_functions_are_segmenting(case, rng):
     """Definition 13: y ∈ L(x, z) ⟹ L(x, y) ∪ L(y, z) = L(x, z); here, L(y, z) ⊂ L(x, z)."""
     x, z = case.controls(rng, 2)
@@ -110,6 +110,20 @@ def test_dynamical_functions_are_segmenting(case, rng):
     u = np.linspace(0, 1, 15)
     rest = case.phi(np.broadcast_to(y, (15,) + y.shape), np.broadcast_to(z, (15,) + z.shape), u)
     assert nearest_on_segment(case.phi, x, z, rest).max() < 1e-9
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c.phi.dynamical and not c.segmenting], ids=lambda c: c.name)
+def test_dynamical_but_not_segmenting(case, rng):
+    """The paper's "every dynamical function is segmenting" needs more than Definition 6: L(x, y)
+    ⊂ L(x, z) follows from g(x, f(x, s g)) = s g, but L(y, z) ⊂ L(x, z) does not (here Cayley's
+    rotation and a linear translation disagree about where y lies). So the flag is not vacuous."""
+    x, z = case.controls(rng, 2)
+    y = case.phi(x, z, 0.35)
+    u = np.linspace(0, 1, 15)
+    head = case.phi(np.broadcast_to(x, (15,) + x.shape), np.broadcast_to(y, (15,) + y.shape), u)
+    assert nearest_on_segment(case.phi, x, z, head).max() < 1e-9
+    rest = case.phi(np.broadcast_to(y, (15,) + y.shape), np.broadcast_to(z, (15,) + z.shape), u)
+    assert nearest_on_segment(case.phi, x, z, rest).max() > 1e-5
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c.phi.f == c.space.exp], ids=lambda c: c.name)
