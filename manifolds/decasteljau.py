@@ -307,9 +307,10 @@ def _segments(phi, segments):
 
 
 def reflect_handle(space, handle, junction):
-    """exp(junction, −log(junction, handle)): the handle mirrored through the junction, which makes
-    two geodesic Bézier segments of equal degree meet with equal velocity (Theorem 8 c)."""
-    return space.exp(junction, -space.log(junction, handle))
+    """exp(junction, −log(junction, handle)) (space.reflect): the handle mirrored through the
+    junction, which makes two geodesic Bézier segments of equal degree meet with equal velocity
+    (Theorem 8 c)."""
+    return space.reflect(junction, handle)
 
 
 def c1_segments(phi, segments):

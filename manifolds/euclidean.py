@@ -36,6 +36,9 @@ class Euclidean(Space):
     def log(self, x, y):
         return y - x
 
+    def reflect(self, center, x):
+        return 2.0 * center - x
+
     def dist(self, x, y):
         with np.errstate(over="ignore", invalid="ignore"):
             return scaled_norm(np.asarray(y, dtype=np.float64) - x)

@@ -57,6 +57,11 @@ class Space:
         return BasicFunction(
             self.geodesic_segment, self, "geodesic", symmetric=True, f=self.exp, g=self.log)
 
+    def reflect(self, center, x):
+        """The geodesic symmetry s_c(x) = exp(c, −log(c, x)) = Φ_2(x, c): x mirrored through c
+        along their geodesic (spaces override it with a closed form)."""
+        return self.exp(center, -self.log(center, x))
+
     def tangent_to_ambient(self, x, v):
         """The velocity d/ds exp(x, s v) at s = 0 in ambient coordinates (v itself, or x v on a
         matrix group)."""

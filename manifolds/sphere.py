@@ -95,6 +95,12 @@ class Sphere(Space):
             return inside
         return np.where(beyond[..., None], self.exp(x, t[..., None] * self.log(x, y)), inside)
 
+    def reflect(self, center, x):
+        """s_c(x) = 2 ⟨x, c⟩ c − x, the half-turn about c: exp(c, −log(c, x)) in closed form, which
+        keeps the reflection an isometry to rounding (the exp/log route's separately rounded angle
+        and direction break it by about 1e-15 per use, which a Chebyshev net's fill amplifies)."""
+        return self.project(2.0 * _dot(x, center)[..., None] * center - x)
+
     # -- Example 15: orthogonal projection onto the tangent plane and its local inverse ---------
     def tangent_projection_log(self, x, y):
         """g(x, y) = y − ⟨x, y⟩ x; inverted by f only while ⟨x, y⟩ > 0 (less than 90° apart)."""

@@ -205,3 +205,25 @@ def spd_log(x, y):
     with _context():
         middle, low = _middle(_matrix(x), _matrix(y))
         return _float(_matmul(_matmul(low, _symmetric_function(middle, lambda w: w.ln())), _transpose(low)))
+
+
+def chebyshev_net(first_row, first_column):
+    """The Chebyshev net on S² with this first row and column, each corner the half-turn of the
+    opposite one about the normalised sum of the other two, in 40 digits, rounded at the end."""
+    with _context():
+        row = [[_dec(v) for v in p] for p in np.asarray(first_row)]
+        column = [[_dec(v) for v in p] for p in np.asarray(first_column)]
+        net = [[None] * len(column) for _ in row]
+        for i, p in enumerate(row):
+            net[i][0] = p
+        for j, p in enumerate(column):
+            net[0][j] = p
+        for i in range(1, len(row)):
+            for j in range(1, len(column)):
+                a, b, c = net[i - 1][j - 1], net[i][j - 1], net[i - 1][j]
+                s = [bk + ck for bk, ck in zip(b, c)]
+                length = sum(v * v for v in s).sqrt()
+                m = [v / length for v in s]
+                dot = sum(ak * mk for ak, mk in zip(a, m))
+                net[i][j] = [2 * dot * mk - ak for ak, mk in zip(a, m)]
+        return np.array([[[float(v) for v in p] for p in line] for line in net])
