@@ -1,14 +1,26 @@
 """The sidebar tab of the 3D viewport."""
 
+import textwrap
+
 import bpy
 
-from ..operators import mesh_curves
+from ..operators import live
+from ..operators.blender_io import addon_preferences
+from ..operators.mesh_curves import draw_evaluation
 
 
 class SidebarPanel:
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Manifold Bézier"
+
+
+def paragraph(layout, context, text, icon):
+    """A long message as lines that fit the sidebar (a label would cut it off)."""
+    width = max(20, int((context.region.width if context.region else 300) / 7))
+    column = layout.column(align=True)
+    for i, line in enumerate(textwrap.wrap(text, width)):
+        column.label(text=line, icon=icon if i == 0 else 'BLANK1')
 
 
 def managed(context, object_type, settings_name):
@@ -22,6 +34,11 @@ def managed(context, object_type, settings_name):
 
 class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
     bl_label = "Manifold Bézier"
+
+    def draw_header(self, context):
+        preferences = addon_preferences(context)
+        if preferences is not None:
+            self.layout.prop(preferences, "show_control_polygon", text="", icon='OVERLAY')
 
     def draw(self, context):
         layout = self.layout
@@ -38,12 +55,20 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
             return
         obj = context.active_object
         layout.use_property_split = True
+        if settings.kind == 'MESH' and settings.mirror_of is not None:
+            paragraph(layout, context, f"Mirror of {settings.mirror_of.name} across {settings.mirror_axes}: it "
+                      "follows that curve, so edit that one", 'MOD_MIRROR')
+            layout = layout.column()
+            layout.enabled = False
         if settings.kind == 'MESH':
             layout.prop(settings, "mesh")
             layout.prop(settings, "geodesic")
         else:
             layout.prop(settings, "segment")
-        layout.prop(settings, "evaluation")
+        if settings.kind == 'MESH':
+            draw_evaluation(layout, settings)
+        else:
+            layout.prop(settings, "evaluation")
         layout.prop(settings, "depth" if settings.evaluation == 'SUBDIVISION' else "samples")
         if settings.kind == 'MESH':
             layout.prop(settings, "layout")
@@ -51,13 +76,19 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
                 layout.prop(settings, "degree")
             layout.prop(settings, "cyclic")
             layout.prop(settings, "offset")
+            if settings.mirror_of is None:
+                layout.row(heading="Mirror").prop(settings, "mirror", expand=True)
         else:
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
-        if settings.kind == 'MESH' and mesh_curves.updating(obj):
-            layout.label(text="Updating…", icon='TIME')
+        if settings.kind == 'MESH' and live.updating(obj):
+            row = layout.row()
+            row.label(text=f"Updating… {live.progress_of(obj):.0%}", icon='TIME')
+            row.operator("mbezier.cancel_updates", text="Cancel", icon='CANCEL')
         if settings.status:
-            layout.label(text=settings.status, icon='ERROR')
+            paragraph(layout, context, settings.status, 'ERROR')
+        if settings.note:
+            paragraph(layout, context, settings.note, 'INFO')
 
 
 class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
@@ -77,7 +108,13 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
             if settings.kind == 'MESH':
                 row.operator("mbezier.insert_control", text="", icon='ADD').index = index
                 row.operator("mbezier.delete_control", text="", icon='X').index = index
+        if settings.kind == 'MESH':
+            self.layout.operator("mbezier.edit_on_mesh", icon='CURVE_BEZCURVE')
         self.layout.operator("mbezier.rebuild_curve", icon='FILE_REFRESH')
+        row = self.layout.row(align=True, heading="Freeze")
+        for target, label, icon in (('CURVE', "Curve", 'OUTLINER_OB_CURVE'), ('MESH', "Mesh", 'OUTLINER_OB_MESH'),
+                                    ('GREASE_PENCIL', "Stroke", 'OUTLINER_OB_GREASEPENCIL')):
+            row.operator("mbezier.freeze_curve", text=label, icon=icon).target = target
 
 
 class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
@@ -94,7 +131,7 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
         settings = context.active_object.manifold_bezier_surface
         layout.prop(settings, "kind")
         layout.prop(settings, "samples")
-        layout.prop(settings, "sides")
+        layout.prop(settings, "sides", text="Sides" if settings.kind == 'CANAL' else "Points Along Rulings")
         if settings.kind == 'CANAL':
             layout.prop(settings, "spine")
             layout.prop(settings, "radius")
@@ -109,7 +146,9 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
         followed = sum(c.source is not None for c in settings.controls)
         layout.label(text=f"{len(settings.controls)} control points, {followed} following empties")
         if settings.status:
-            layout.label(text=settings.status, icon='ERROR')
+            paragraph(layout, context, settings.status, 'ERROR')
+        if settings.note:
+            paragraph(layout, context, settings.note, 'INFO')
 
 
 classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface)

@@ -15,9 +15,9 @@ from manifolds.mesh import MeshSurface, curves
 from scene_helpers import add_empties
 
 
-def mesh_curves():
-    """The extension's own module, as Blender loaded it."""
-    return sys.modules[f"{sandbox.MODULE}.operators.mesh_curves"]
+def extension(module):
+    """One of the extension's own modules (\"operators.live\"), as Blender loaded it."""
+    return sys.modules[f"{sandbox.MODULE}.{module}"]
 
 
 def evaluated_surface(obj):
@@ -45,6 +45,9 @@ def stored_positions(obj):
 
 
 def add_curve(**options):
+    """A curve on the active mesh by the operator; on the surface itself unless an offset is given
+    (new curves are lifted by their tube's radius by default)."""
+    options.setdefault("offset", 0.0)
     before = set(bpy.data.objects)
     assert bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True, **options) == {'FINISHED'}
     (obj,) = set(bpy.data.objects) - before
@@ -80,10 +83,10 @@ def suzanne(scene):
     return obj
 
 
-def ring_empties(mesh_obj, count, radius=1.268, height=0.225):
-    """Empties around the torus, 40° up its tube (off the rings of vertices, where shortest paths
-    could pass either side of a row of cone vertices)."""
-    angles = np.linspace(0, 2 * np.pi, count + 1)[:-1] + 0.2
+def ring_empties(mesh_obj, count, radius=1.268, height=0.225, span=2 * np.pi):
+    """Empties around the torus (`span` radians of it, evenly), 40° up its tube (off the rings of
+    vertices, where shortest paths could pass either side of a row of cone vertices)."""
+    angles = np.linspace(0, span, count + 1)[:-1] + 0.2
     positions = np.stack([radius * np.cos(angles), radius * np.sin(angles), np.full(count, height)], axis=1)
     empties = add_empties(positions)
     activate(mesh_obj)
@@ -120,15 +123,17 @@ def test_curve_through_vertices_selected_in_order(suzanne):
     assert bpy.context.object.mode == 'OBJECT' and bpy.context.active_object == obj
     settings = obj.manifold_bezier
     assert settings.kind == 'MESH' and settings.mesh == suzanne and obj.parent == suzanne
-    # the picked vertices bind to the nearest points of the evaluated (subdivided) surface
-    corners = np.array([suzanne.data.vertices[i].co[:] for i in picked])
+    # each picked vertex is its own vertex of the evaluated (subdivided) surface, where Blender
+    # shows it, not the surface point nearest the cage vertex (0.01 to 0.1 away)
     surface = evaluated_surface(suzanne)
-    controls = curves.bind(surface, corners)
-    assert np.abs(stored_positions(obj) - surface.positions(controls)).max() < 1e-5
+    controls = surface.at_vertices(np.array(picked))
+    assert np.abs(stored_positions(obj) - surface.positions(controls)).max() < 1e-6
+    corners = np.array([suzanne.data.vertices[i].co[:] for i in picked])
+    assert np.linalg.norm(stored_positions(obj) - corners, axis=1).min() > 1e-3
+    assert settings.note == ""
     # the same curve from an independent reading of the mesh and the engine
     expected, _, _ = curves.evaluate_curve(surface, controls, samples=33)
     assert np.abs(curve_points(obj) - expected).max() < 1e-5
-    assert obj.data.bevel_depth == pytest.approx(0.01)
 
 
 def test_unknown_selection_order_is_an_error(suzanne):
@@ -323,7 +328,7 @@ def test_insert_and_delete_keep_the_chain_whole(torus):
 
 
 def test_draw_tool_logic_places_moves_and_deletes_points(torus):
-    session = mesh_curves().PickSession(torus, bpy.context.evaluated_depsgraph_get())
+    session = extension("operators.draw_tool").PickSession(torus, bpy.context.evaluated_depsgraph_get())
     down = Vector((0.0, 0.0, -1.0))
     assert session.press(Vector((1.0, 0.0, 2.0)), down) == 0
     assert np.abs(session.points[0] - (1.0, 0.0, 0.35)).max() < 0.02           # the top of the tube
@@ -349,8 +354,15 @@ def test_overlay_shows_the_active_curves_control_points(torus):
     obj = add_curve(samples=9)
     torus.location = (0.0, 2.0, 0.0)
     bpy.context.view_layer.update()
-    (line,) = mesh_curves().overlay_polylines(bpy.context)
+    (line,) = extension("ui.overlay").overlay_polylines(bpy.context)
     assert np.abs(line - (stored_positions(obj) + (0, 2, 0))).max() < 1e-6
+    # the toggle (in the panel's header and the preferences) hides them
+    preferences = bpy.context.preferences.addons[sandbox.MODULE].preferences
+    preferences.show_control_polygon = False
+    try:
+        assert extension("ui.overlay").overlay_polylines(bpy.context) == []
+    finally:
+        preferences.show_control_polygon = True
 
 
 TUBE_RADIUS, TUBE_SIDES = 0.03, 8
