@@ -32,6 +32,7 @@ def near(space, rng, count, spread):
 
 def cases(rng):
     s2, so3, se3, spd = mf.Sphere(2), mf.Rotations(), mf.RigidMotions(), mf.SPD(3)
+    product = mf.RigidMotions("product")
     canal = mf.Product(mf.Euclidean(3), mf.PositiveReals(), mf.Sphere(2))
     gl = mf.InvertibleMatrices(3)
     return [
@@ -42,7 +43,9 @@ def cases(rng):
         ("SO(3)", "geodesic", mf.bezier, so3.geodesic, 0.5),
         ("SO(3)", "Cayley", mf.bezier, so3.cayley, 0.5),
         ("SE(3)", "geodesic", mf.bezier, se3.geodesic, 0.5),
+        ("SE(3)", "Cayley", mf.bezier, se3.cayley, 0.5),
         ("SE(3)", "projected Bézier", lambda phi, p, t: se3.projected_bezier(p, t), se3.geodesic, 0.5),
+        ("SO(3)×R^3", "geodesic", mf.bezier, product.geodesic, 0.5),
         ("SPD(3)", "geodesic", mf.bezier, spd.geodesic, 0.5),
         ("GL(3)", "rational", mf.bezier, gl.rational, 0.0),
         ("R+", "geodesic", mf.bezier, mf.PositiveReals().geodesic, 0.8),
@@ -67,9 +70,9 @@ def loop_projected(space, controls, t):
 def best_time(function, repeats):
     best = np.inf
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()   # CPU time: other jobs on the machine do not count
         function()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
 
 
