@@ -1,8 +1,8 @@
 """Panels, property groups, preferences, menus and the viewport overlay."""
 
-from . import menus, overlay, panels, preferences, properties
+from . import menus, motion_properties, overlay, panels, preferences, properties
 
-_parts = (properties, preferences, panels, menus, overlay)
+_parts = (properties, motion_properties, preferences, panels, menus, overlay)
 
 
 def register():

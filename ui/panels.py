@@ -48,6 +48,7 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
         layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
+        layout.operator("mbezier.bake_motion", icon='ANIM')
         settings = managed(context, 'CURVE', "manifold_bezier")
         if settings is None:
             if managed(context, 'MESH', "manifold_bezier_surface") is None:
@@ -151,5 +152,34 @@ class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):
             paragraph(layout, context, settings.note, 'INFO')
 
 
-classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface)
+class VIEW3D_PT_manifold_bezier_motion(SidebarPanel, bpy.types.Panel):
+    bl_label = "Rigid Motion"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.manifold_bezier_motion.kind != 'NONE'
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_motion
+        for name in ("geometry", "evaluation", "frame_start", "frame_end", "trail_count"):
+            layout.prop(settings, name)
+        followed = sum(c.source is not None for c in settings.controls)
+        layout.label(text=f"{len(settings.controls)} key poses, {followed} following objects")
+        column = layout.column(align=True)
+        for index, pose in enumerate(settings.controls):
+            row = column.row(align=True)
+            row.label(text=pose.source.name if pose.source is not None else f"Pose {index} (frame {pose.frame:g})")
+            row.enabled = pose.source is None
+            row.prop(pose, "location", text="")
+        layout.operator("mbezier.update_motion", icon='FILE_REFRESH')
+        if settings.status:
+            paragraph(layout, context, settings.status, 'ERROR')
+
+
+classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface,
+           VIEW3D_PT_manifold_bezier_motion)
 register, unregister = bpy.utils.register_classes_factory(classes)

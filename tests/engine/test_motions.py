@@ -227,3 +227,75 @@ def test_split_affine_refuses_mirrors_and_flat_scales():
     projective[3, 0] = 0.1
     with raises(r"last row must be \(0, 0, 0, 1\)"):
         SE3.split_affine(projective)
+
+
+# -- manifolds.motions: what the bake evaluates -----------------------------------------------------
+KEY_FRAMES = np.array([0.0, 7.0, 15.0, 20.0, 33.0, 40.0])       # uneven, as keyed by hand
+
+
+def one_sided_velocities(geometry, poses, frame, h=1e-4):
+    """Velocity just before and just after `frame` by second-order one-sided differences, in the
+    ambient 4×4 coordinates (so geometries with different tangent conventions compare alike)."""
+    frames = frame + h * np.arange(-2, 3)
+    a = mf.motions.evaluate_motion(poses, KEY_FRAMES, frames, geometry, "C1")
+    return (3 * a[2] - 4 * a[1] + a[0]) / (2 * h), (-3 * a[2] + 4 * a[3] - a[4]) / (2 * h)
+
+
+@pytest.mark.parametrize("geometry", mf.motions.GEOMETRIES)
+def test_c1_motion_passes_every_key_pose_with_continuous_velocity(geometry, rng):
+    """The C¹ chain hits each key pose at its frame and leaves it at the velocity it arrived with,
+    in frame time with uneven key spacing; for Cayley and the projection only because the handle's
+    turn is rescaled. Differences of order h² = 1e-8 times the curve's acceleration (about 0.01)
+    stay below 1e-8; a velocity mismatch of the size rescaling corrects (|a|²/6 · |v| ≈ 1e-4) fails."""
+    poses = near(SE3, rng, len(KEY_FRAMES), 0.5)
+    at_keys = mf.motions.evaluate_motion(poses, KEY_FRAMES, KEY_FRAMES, geometry, "C1")
+    assert relative_error(at_keys, poses) < 1e-13
+    for frame in KEY_FRAMES[1:-1]:
+        before, after = one_sided_velocities(geometry, poses, frame)
+        assert np.abs(after).max() > 1e-2                           # moving, not vacuous
+        assert np.abs(before - after).max() < 1e-8
+    frames = np.linspace(0, 40, 401)
+    assert rotation_block_is_a_rotation(mf.motions.evaluate_motion(poses, KEY_FRAMES, frames, geometry, "C1"))
+
+
+@pytest.mark.parametrize("geometry", mf.motions.GEOMETRIES)
+def test_interpolating_motion_hits_key_frames_and_bezier_its_ends(geometry, rng):
+    poses = near(SE3, rng, len(KEY_FRAMES), 0.4)
+    through = mf.motions.evaluate_motion(poses, KEY_FRAMES, KEY_FRAMES, geometry, "INTERPOLATE")
+    assert relative_error(through, poses) < 1e-10
+    bezier = mf.motions.evaluate_motion(poses, KEY_FRAMES, KEY_FRAMES, geometry, "BEZIER")
+    assert relative_error(bezier[[0, -1]], poses[[0, -1]]) < 1e-13
+    assert relative_error(bezier[1:-1], poses[1:-1]) > 1e-3      # a Bézier curve misses inner controls
+
+
+def test_motion_geometries_are_the_spaces_curves(rng):
+    """Each geometry's Bézier motion is the engine's own construction on the matching space."""
+    poses = near(SE3, rng, 4, 0.4)
+    t = np.linspace(0, 1, 9)
+    for geometry, expected in (("SCREW", mf.bezier(SE3.geodesic, poses, t)),
+                               ("PRODUCT", mf.bezier(PRODUCT.geodesic, poses, t)),
+                               ("CAYLEY", mf.bezier(PRODUCT.cayley, poses, t)),
+                               ("PROJECTION", PRODUCT.projected_bezier(poses, t))):
+        got = mf.motions.evaluate_motion(poses, [0.0, 1.0, 2.0, 3.0], 3 * t, geometry, "BEZIER")
+        assert relative_error(got, expected) < 1e-14
+
+
+def test_motion_errors_name_the_input(rng):
+    poses = near(SE3, rng, 3, 0.3)
+    with raises("geometry: expected one of"):
+        mf.motions.evaluate_motion(poses, [0, 1, 2], [0.5], "SLERP")
+    with raises("evaluation: expected one of"):
+        mf.motions.evaluate_motion(poses, [0, 1, 2], [0.5], "SCREW", "SPLINE")
+    with raises(r"key frames: must be strictly increasing"):
+        mf.motions.evaluate_motion(poses, [0, 2, 2], [0.5])
+    with raises(r"frames: parameters must lie in \[0, 2\]"):
+        mf.motions.evaluate_motion(poses, [0, 1, 2], [3.0])
+    with raises("key poses: need at least two"):
+        mf.motions.evaluate_motion(poses[:1], [0], [0.0])
+    half_turning = np.stack([np.eye(4)] * 2)                 # 3.1 rad in one frame: handles of 1.03 rad
+    half_turning[1, :3, :3] = so3_exp(hat([0, 0, 3.1]))
+    with raises(r"key poses \(leaving\)\[0\]: the key poses turn too fast for a C¹ chain"):
+        mf.motions.evaluate_motion(half_turning, [0, 1], [0.5], "PROJECTION", "C1")
+    with raises(r"key poses \(arriving\)\[1\]: the key poses turn too fast for a C¹ chain"):
+        mf.motions.evaluate_motion(half_turning, [0, 1], [0.5], "CAYLEY", "C1")
+    assert rotation_block_is_a_rotation(mf.motions.evaluate_motion(half_turning, [0, 1], [0.5], "SCREW", "C1"))
