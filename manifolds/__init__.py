@@ -18,12 +18,12 @@ from .rotations import Rotations, closest_rotation, continuous_signs, from_quate
 from .space import Space
 from .spd import SPD, InvertibleMatrices
 from .sphere import Sphere
-from . import motions, nets, splines
+from . import motions, nets, splines, tensors
 
 __all__ = [
     "BasicFunction", "blend", "conjugate", "dynamical", "aitken", "ambient_curve", "bernstein_basis", "bezier",
     "c1_segments", "composite", "lagrange_basis", "polygon", "reflect_handle", "subdivide", "trace_by_subdivision",
     "closest_rotation", "continuous_signs", "from_quaternions", "to_quaternions",
     "Interrupted", "ManifoldError", "Euclidean", "PositiveReals", "Product", "RigidMotions", "Rotations", "Space",
-    "SPD", "InvertibleMatrices", "Sphere", "motions", "nets", "splines", "tolerances",
+    "SPD", "InvertibleMatrices", "Sphere", "motions", "nets", "splines", "tensors", "tolerances",
 ]

@@ -49,6 +49,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
         layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
         layout.operator("mbezier.bake_motion", icon='ANIM')
+        layout.operator("mbezier.add_tensor_curve", icon='META_ELLIPSOID').source = 'OBJECTS'
+        layout.operator("mbezier.add_tensor_curve", text="Tensors From File", icon='FILE').source = 'FILE'
         settings = managed(context, 'CURVE', "manifold_bezier")
         if settings is None:
             if managed(context, 'MESH', "manifold_bezier_surface") is None:
@@ -180,6 +182,28 @@ class VIEW3D_PT_manifold_bezier_motion(SidebarPanel, bpy.types.Panel):
             paragraph(layout, context, settings.status, 'ERROR')
 
 
+class VIEW3D_PT_manifold_bezier_tensors(SidebarPanel, bpy.types.Panel):
+    bl_label = "Tensor Ellipsoids"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        return managed(context, 'MESH', "manifold_bezier_tensors") is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_tensors
+        for name in ("segment", "evaluation", "count", "size"):
+            layout.prop(settings, name)
+        followed = sum(c.source is not None for c in settings.controls)
+        layout.label(text=f"{len(settings.controls)} control ellipsoids, {followed} following objects")
+        if settings.filepath:
+            layout.label(text=f"From {bpy.path.basename(settings.filepath)}", icon='FILE')
+        if settings.status:
+            paragraph(layout, context, settings.status, 'ERROR')
+
+
 classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface,
-           VIEW3D_PT_manifold_bezier_motion)
+           VIEW3D_PT_manifold_bezier_motion, VIEW3D_PT_manifold_bezier_tensors)
 register, unregister = bpy.utils.register_classes_factory(classes)

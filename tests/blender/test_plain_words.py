@@ -24,7 +24,8 @@ def described(addon):
         rna = getattr(getattr(bpy.ops, cls.bl_idname.split(".")[0]), cls.bl_idname.split(".")[1]).get_rna_type()
         found.append((cls.bl_idname, rna.description))
         structs.append((cls.bl_idname, rna))
-    for cls in addon.ui.properties.classes + addon.ui.motion_properties.classes + addon.operators.classes:
+    for cls in (addon.ui.properties.classes + addon.ui.motion_properties.classes
+                + addon.ui.tensor_properties.classes + addon.operators.classes):
         if issubclass(cls, bpy.types.PropertyGroup):
             structs.append((cls.__name__, cls.bl_rna))
     structs.append(("preferences", bpy.context.preferences.addons[sandbox.MODULE].preferences.bl_rna))

@@ -6,6 +6,7 @@ import sandbox
 
 def all_classes(addon):
     return (addon.operators.classes + addon.ui.properties.classes + addon.ui.motion_properties.classes
+            + addon.ui.tensor_properties.classes
             + addon.ui.preferences.classes + addon.ui.panels.classes)
 
 
@@ -24,9 +25,9 @@ def hooks():
 
 
 #: What the extension adds to each of `hooks()`: its curves in Add > Curve, surfaces in Add > Mesh, a
-#: curve through the selection in Vertex, the surfaces', the mesh curves' and the motions' handlers, and
-#: the worker thread's reset on undo, redo and file loading, and the check of a loaded file.
-OURS = (1, 1, 1, 3, 1, 1, 1, 1)
+#: curve through the selection in Vertex, the surfaces', the mesh curves', the motions' and the tensors'
+#: handlers, and the worker thread's reset on undo, redo and file loading, and the check of a loaded file.
+OURS = (1, 1, 1, 4, 1, 1, 1, 1)
 
 
 def test_disable_removes_everything_and_enable_restores_it(addon):
@@ -42,6 +43,7 @@ def test_disable_removes_everything_and_enable_restores_it(addon):
         assert not hasattr(bpy.types.Object, "manifold_bezier")
         assert not hasattr(bpy.types.Object, "manifold_bezier_surface")
         assert not hasattr(bpy.types.Object, "manifold_bezier_motion")
+        assert not hasattr(bpy.types.Object, "manifold_bezier_tensors")
         assert hooks() == tuple(count - ours for count, ours in zip(enabled_hooks, OURS))
         assert sandbox.MODULE not in bpy.context.preferences.addons
     finally:
