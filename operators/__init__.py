@@ -2,11 +2,11 @@
 
 import bpy
 
-from . import control_edits, draw_tool, edit_tool, freeze, live, mesh_curves, motions, sphere_curves, surfaces, tensors
+from . import control_edits, draw_tool, edit_tool, freeze, live, mesh_curves, motions, nets, sphere_curves, surfaces, tensors
 
 classes = (sphere_curves.classes + mesh_curves.classes + draw_tool.classes + edit_tool.classes + control_edits.classes
            + freeze.classes + live.classes + surfaces.classes + motions.classes
-           + tensors.classes)
+           + tensors.classes + nets.classes)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 HANDLERS = (surfaces.follow_sources, live.follow_meshes, motions.follow_poses, tensors.follow_ellipsoids)
 #: Undo, redo and file loading change the curves under the worker thread: its results are dropped.

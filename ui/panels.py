@@ -51,6 +51,7 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.bake_motion", icon='ANIM')
         layout.operator("mbezier.add_tensor_curve", icon='META_ELLIPSOID').source = 'OBJECTS'
         layout.operator("mbezier.add_tensor_curve", text="Tensors From File", icon='FILE').source = 'FILE'
+        layout.operator("mbezier.add_chebyshev_net", icon='MESH_UVSPHERE')
         settings = managed(context, 'CURVE', "manifold_bezier")
         if settings is None:
             if managed(context, 'MESH', "manifold_bezier_surface") is None:
