@@ -6,7 +6,7 @@ import os
 import time
 from dataclasses import dataclass
 
-from . import canals, on_meshes, stage, tensors
+from . import canals, motions, nets, on_meshes, stage, tensors
 
 
 @dataclass(frozen=True)
@@ -23,16 +23,14 @@ class Figure:
 
 FIGURES = (
     Figure(1, "Geodesic Bézier curve on a torus", on_meshes.figure_1),
-    Figure(2, "Projection onto SE(3) refining the poses of a rigid body",
-           missing="needs the rigid-motion tools (SE(3) poses in Blender), not yet in this release"),
+    Figure(2, "Projection onto SE(3) refining the poses of a rigid body", motions.figure_2),
     Figure(3, "Diffusion tensors visualised as ellipsoids", tensors.figure_3),
     Figure(4, "exp: straightest geodesics", on_meshes.figure_4),
     Figure(5, "log: shortest geodesics", on_meshes.figure_5),
     Figure(6, "Bézier curve on a polyhedron", on_meshes.figure_6),
     Figure(7, "Canal surface", canals.figure_7),
     Figure(8, "Canal surface with its circles' normals as control points", canals.figure_8),
-    Figure(9, "Bi-cubic Chebyshev net on the 2-sphere and its K-surface",
-           missing="needs Chebyshev nets and K-surfaces, not yet in this release"),
+    Figure(9, "Bi-cubic Chebyshev net on the 2-sphere and its K-surface", nets.figure_9),
 )
 BY_NUMBER = {figure.number: figure for figure in FIGURES}
 

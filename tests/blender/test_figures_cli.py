@@ -57,18 +57,60 @@ def _image(path, size):
 
 
 def test_figures_render_png_and_blend_with_progress(cli, figures, tmp_path, capsys):
-    status = cli.main(["figures", "--only", "2,3,7", "--out", str(tmp_path), "--resolution", "96", "64",
+    status = cli.main(["figures", "--only", "2,3,9", "--out", str(tmp_path), "--resolution", "96", "64",
                        "--samples", "1"])
     out = capsys.readouterr().out
     assert status == 0
-    assert "figure 2 (1 of 3)" in out and "skipped" in out        # not available yet: said, not failed
-    assert "figure 3 (2 of 3)" in out and "figure 7 (3 of 3)" in out
-    assert "2 rendered, 1 not yet available, 0 failed" in out
-    assert not (tmp_path / "figure_2.png").exists()
-    for number in (3, 7):
+    assert "figure 2 (1 of 3)" in out and "figure 3 (2 of 3)" in out and "figure 9 (3 of 3)" in out
+    assert "3 rendered, 0 not yet available, 0 failed" in out
+    for number in (2, 3, 9):
         rgb = _image(tmp_path / f"figure_{number}.png", (96, 64))
         assert rgb.std() > 0.05                                    # not a blank frame
         assert (tmp_path / f"figure_{number}.blend").stat().st_size > 0
+
+
+def test_a_figure_not_yet_available_is_said_and_skipped(cli, figures, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(figures, "FIGURES", tuple(f if f.number != 7 else type(f)(7, f.caption, missing="not yet")
+                                                   for f in figures.FIGURES))
+    monkeypatch.setattr(figures, "BY_NUMBER", {f.number: f for f in figures.FIGURES})
+    assert cli.main(["figures", "--only", "7", "--out", str(tmp_path), "--resolution", "32", "32"]) == 0
+    out = capsys.readouterr().out
+    assert "figure 7 (1 of 1)" in out and "skipped, not yet" in out
+    assert "0 rendered, 1 not yet available, 0 failed" in out
+    assert not (tmp_path / "figure_7.png").exists()
+
+
+def test_figure_2_is_a_live_motion_through_its_key_poses(cli, tmp_path):
+    """Fig. 2's .blend: the body's baked motion (the closest-point projection of the Bézier curve of
+    four key poses) with its trail of refined poses, still following the key-pose objects."""
+    assert cli.main(["figures", "--only", "2", "--out", str(tmp_path), "--resolution", "32", "32",
+                     "--samples", "1"]) == 0
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "figure_2.blend"))
+    settings = bpy.data.objects["Rigid body"].manifold_bezier_motion
+    assert (settings.kind, settings.geometry, settings.evaluation) == ('MOTION', 'PROJECTION', 'BEZIER')
+    assert [c.source.name for c in settings.controls] == [f"Key pose {i}" for i in range(4)]
+    trail = sorted(settings.trail.objects, key=lambda o: o.name)
+    assert len(trail) == 9
+    for end, key in ((trail[0], "Key pose 0"), (trail[-1], "Key pose 3")):   # a Bézier motion's ends
+        pose = np.array(bpy.data.objects[key].matrix_world)
+        pose[:3, :3] /= np.linalg.norm(pose[:3, :3], axis=0)
+        assert np.abs(np.array(end.matrix_world) - pose).max() < 1e-5
+    rotations = np.array([np.array(member.matrix_world)[:3, :3] for member in trail])
+    assert np.abs(np.swapaxes(rotations, 1, 2) @ rotations - np.eye(3)).max() < 1e-5
+
+
+def test_figure_9_is_a_chebyshev_net_and_its_k_surface(cli, tmp_path):
+    assert cli.main(["figures", "--only", "9", "--out", str(tmp_path), "--resolution", "32", "32",
+                     "--samples", "1"]) == 0
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "figure_9.blend"))
+    mesh = bpy.data.objects["Chebyshev Net"].data
+    flat = np.empty(3 * len(mesh.vertices))
+    mesh.vertices.foreach_get("co", flat)
+    size = int(round(np.sqrt(len(mesh.vertices))))
+    net = flat.reshape(size, size, 3)
+    angle = np.arccos(np.clip(np.sum(net[1:] * net[:-1], axis=-1), -1, 1))
+    assert size == 25 and np.abs(angle[:, 1:] - angle[:, :-1]).max() < 1e-5   # equal opposite edges
+    assert len(bpy.data.objects["K-Surface"].data.polygons) == 24 * 24
 
 
 def test_saved_figure_holds_the_live_tools_objects(cli, tmp_path):
