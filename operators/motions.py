@@ -110,13 +110,14 @@ def spread_frames(count, start, end):
 
 # -- baking -------------------------------------------------------------------------------------
 def bake_frames(settings, key_frames):
-    """The frames keyed by the bake: every whole frame of the range, and the key frames in it."""
+    """The frames keyed by the bake: every whole frame of the range that the key poses span, and
+    the key frames in the range (fractional ones too, so every key pose is keyed)."""
     start, end = settings.frame_start, settings.frame_end
-    if not key_frames[0] <= start < end <= key_frames[-1]:
+    if not (np.floor(key_frames[0]) <= start < end <= np.ceil(key_frames[-1])):
         raise manifolds.ManifoldError(f"frame range {start}–{end}: must lie within the key poses' frames "
                                       f"{key_frames[0]:g}–{key_frames[-1]:g} and hold two frames at least")
-    inside = key_frames[(key_frames >= start) & (key_frames <= end)]
-    return np.union1d(np.arange(start, end + 1, dtype=np.float64), inside)
+    whole = np.arange(max(start, np.ceil(key_frames[0])), min(end, np.floor(key_frames[-1])) + 1.0)
+    return np.union1d(whole, key_frames[(key_frames >= start) & (key_frames <= end)])
 
 
 def evaluate(settings):
@@ -161,10 +162,11 @@ def write_motion(obj, frames, baked):
 
 
 def trail_motions(settings):
-    """The motion at trail_count frames spread evenly over the range, ends included."""
+    """The motion at trail_count frames spread evenly over the baked range, ends included."""
     key_frames, poses = stored_poses(settings)
     bake_frames(settings, key_frames)                      # the same range checks
-    frames = np.linspace(settings.frame_start, settings.frame_end, settings.trail_count)
+    frames = np.linspace(max(settings.frame_start, key_frames[0]), min(settings.frame_end, key_frames[-1]),
+                         settings.trail_count)
     return motions.evaluate_motion(poses, key_frames, frames, settings.geometry, settings.evaluation)
 
 
@@ -239,7 +241,7 @@ class MBEZIER_OT_bake_motion(bpy.types.Operator):
             else:
                 sources = None
                 key_frames, poses = keyed_poses(target)
-                start, end = int(np.ceil(key_frames[0])), int(np.floor(key_frames[-1]))
+                start, end = int(np.floor(key_frames[0])), int(np.ceil(key_frames[-1]))
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

@@ -91,7 +91,7 @@ def test_keyed_poses_are_hit_at_their_frames_without_flips(scene):
     bpy.ops.mesh.primitive_cube_add(size=0.3)
     cube = bpy.context.active_object
     cube.rotation_mode = 'XYZ'
-    keys = [(1, (0, 0, 0), (0, 0, 0)), (9, (1, 0.5, 0), (0.3, 0, 1.6)), (20.5, (2, 1.5, 0.5), (0.2, 0.4, 3.4)),
+    keys = [(1.5, (0, 0, 0), (0, 0, 0)), (9, (1, 0.5, 0), (0.3, 0, 1.6)), (20.5, (2, 1.5, 0.5), (0.2, 0.4, 3.4)),
             (31, (3, 1, 1), (0, 0.6, 5.0))]
     for frame, location, rotation in keys:
         cube.location, cube.rotation_euler = location, rotation
@@ -105,7 +105,7 @@ def test_keyed_poses_are_hit_at_their_frames_without_flips(scene):
         from bl_ext.user_default.manifold_bezier.operators import fcurves
         assert fcurves.find(cube, "rotation_euler", 0) is None
         frames, motion, quaternion = baked(cube)
-        assert np.array_equal(frames, np.union1d(np.arange(1.0, 32.0), [20.5]))
+        assert np.array_equal(frames, np.union1d(np.arange(2.0, 32.0), [1.5, 20.5]))   # range 1–31
         at_keys = motion[np.searchsorted(frames, [k[0] for k in keys])]
         assert np.abs(at_keys - expected).max() < FLOAT32
         assert np.all(np.sum(quaternion[1:] * quaternion[:-1], axis=1) > 0)
@@ -213,3 +213,20 @@ def test_the_motion_panel_draws_its_settings_and_poses(addon, scene):
     assert "mbezier.update_motion" in drawn and "5 key poses, 5 following objects" in drawn
     assert [text for text in drawn if text.startswith("Key.")] == [e.name for e in empties]
     assert "a status to show" in " ".join(text for text in drawn if isinstance(text, str))
+
+
+def test_a_trail_over_keys_at_fractional_frames(scene):
+    """Keyed poses at 2.5 and 14.25: the range is 2–15, the trail spans the keys themselves."""
+    bpy.ops.mesh.primitive_cube_add(size=0.3)
+    cube = bpy.context.active_object
+    cube.rotation_mode = 'QUATERNION'
+    for frame, location in ((2.5, (0, 0, 0)), (8, (1, 1, 0)), (14.25, (2, 0, 1))):
+        cube.location = location
+        cube.keyframe_insert("location", frame=frame)
+    assert bpy.ops.mbezier.bake_motion(source='KEYS', trail_count=3) == {'FINISHED'}
+    settings = cube.manifold_bezier_motion
+    assert (settings.frame_start, settings.frame_end) == (2, 15)
+    trail = sorted(settings.trail.objects, key=lambda o: o.name)
+    ends = np.array([m.matrix_world.translation[:] for m in (trail[0], trail[-1])])
+    assert np.abs(ends - [(0, 0, 0), (2, 0, 1)]).max() < FLOAT32
+    assert np.array_equal(baked(cube)[0], np.union1d(np.arange(3.0, 15.0), [2.5, 14.25]))
