@@ -1,7 +1,9 @@
 """Engine speed: cubic and degree-7 Bézier curves on every space at 10^5 and 10^6 parameters,
 vectorised, against a plain per-point Python loop over the same Φ in the same run.
 
-    python bench/bench_engine.py [--sizes 100000 1000000] [--loop-points 2000] [--quick]
+    python bench/bench_engine.py [--sizes 100000 1000000] [--loop-points 2000] [--only SPACE]
+
+Writes docs/benchmarks/engine.md (not with --only).
 
 One core: BLAS and OpenMP threads are pinned to 1 before numpy loads. The loop runs the triangle of
 Definition 2 one parameter at a time, calling the same basic function on single points; its rate
@@ -14,7 +16,6 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_name] = "1"
 
 import argparse  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -22,6 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import numpy as np  # noqa: E402
 
 import manifolds as mf  # noqa: E402
+from bench import report  # noqa: E402
 
 
 def near(space, rng, count, spread):
@@ -32,6 +34,7 @@ def near(space, rng, count, spread):
 
 def cases(rng):
     s2, so3, se3, spd = mf.Sphere(2), mf.Rotations(), mf.RigidMotions(), mf.SPD(3)
+    product = mf.RigidMotions("product")
     canal = mf.Product(mf.Euclidean(3), mf.PositiveReals(), mf.Sphere(2))
     gl = mf.InvertibleMatrices(3)
     return [
@@ -42,7 +45,9 @@ def cases(rng):
         ("SO(3)", "geodesic", mf.bezier, so3.geodesic, 0.5),
         ("SO(3)", "Cayley", mf.bezier, so3.cayley, 0.5),
         ("SE(3)", "geodesic", mf.bezier, se3.geodesic, 0.5),
+        ("SE(3)", "Cayley", mf.bezier, se3.cayley, 0.5),
         ("SE(3)", "projected Bézier", lambda phi, p, t: se3.projected_bezier(p, t), se3.geodesic, 0.5),
+        ("SO(3)×R^3", "geodesic", mf.bezier, product.geodesic, 0.5),
         ("SPD(3)", "geodesic", mf.bezier, spd.geodesic, 0.5),
         ("GL(3)", "rational", mf.bezier, gl.rational, 0.0),
         ("R+", "geodesic", mf.bezier, mf.PositiveReals().geodesic, 0.8),
@@ -67,20 +72,10 @@ def loop_projected(space, controls, t):
 def best_time(function, repeats):
     best = np.inf
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()   # CPU time: other jobs on the machine do not count
         function()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
-
-
-def machine():
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            cpu = next(line.split(":", 1)[1].strip() for line in info if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}; Python {platform.python_version()}, numpy {np.__version__}; one thread"
 
 
 def main(argv=None):
@@ -91,9 +86,9 @@ def main(argv=None):
     parser.add_argument("--only", help="only spaces whose name contains this")
     args = parser.parse_args(argv)
     rng = np.random.default_rng(7)
-    print(f"Machine: {machine()}\n")
-    print("| space | Φ | degree | points | vectorised (points/s) | loop (points/s) | ratio |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    rows = ["| space | Φ | degree | points | vectorised (points/s) | loop (points/s) | ratio |",
+            "|---|---|---:|---:|---:|---:|---:|"]
+    print("\n".join(rows))
     for space_name, phi_name, evaluate, phi, spread in cases(rng):
         if args.only and args.only not in space_name:
             continue
@@ -113,8 +108,12 @@ def main(argv=None):
                 t = np.linspace(0, 1, size)
                 seconds = best_time(lambda: evaluate(phi, controls, t), 2 if size <= 100_000 else 1)
                 rate = size / seconds
-                print(f"| {space_name} | {phi_name} | {degree} | {size:.0e} | {rate:,.0f} | "
-                      f"{loop_rate:,.0f} | {rate / loop_rate:,.0f}× |", flush=True)
+                rows.append(f"| {space_name} | {phi_name} | {degree} | {size:.0e} | {rate:,.0f} | "
+                            f"{loop_rate:,.0f} | {rate / loop_rate:,.0f}× |")
+                print(rows[-1], flush=True)
+    if not args.only:
+        print("wrote", report.write_page("engine", "The engine on closed-form spaces", __file__,
+                                         __doc__.rsplit("\n\n", 1)[1], rows, "one thread"))
 
 
 if __name__ == "__main__":

@@ -4,12 +4,12 @@ the intrinsic one (exp integrated on M, log by shooting), against the same cubic
 of about 10^5 triangles by the mesh engine (exact shortest and locally shortest geodesics), in
 the same run.
 
-    python bench/bench_implicit.py [--rounds 5] [--triangles 100000] [--out docs/benchmarks/implicit.md]
+    python bench/bench_implicit.py [--rounds 5] [--triangles 100000]
 
 CPU time (time.process_time) of each curve, the best and the median of --rounds rounds, on one
 thread (BLAS and OpenMP pinned to 1 before numpy loads). The mesh's set-up (MeshSurface) is timed
 apart. Targets (issue 19): projection under 20 ms, intrinsic under 0.2 s. The table goes to
---out with the machine and the date, and to the terminal.
+docs/benchmarks/implicit.md with the machine and the date, and to the terminal.
 """
 
 import os
@@ -18,8 +18,6 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_name] = "1"
 
 import argparse  # noqa: E402
-import datetime  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -28,6 +26,7 @@ sys.path.insert(0, ROOT)
 import numpy as np  # noqa: E402
 
 import manifolds as mf  # noqa: E402
+from bench import report  # noqa: E402
 from manifolds import implicit  # noqa: E402
 from manifolds.mesh import MeshSurface  # noqa: E402
 
@@ -80,23 +79,10 @@ def cpu_times(function, rounds):
     return np.array(times), result
 
 
-def machine():
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as info:
-            cpu = next(line.split(":", 1)[1].strip() for line in info if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    load = ", load average {:.1f} at the start (other work sharing the cores)".format(os.getloadavg()[0]) \
-        if hasattr(os, "getloadavg") else ""
-    return f"{cpu}; Python {platform.python_version()}, numpy {np.__version__}; one thread{load}"
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--triangles", type=int, default=100_000)
-    parser.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "implicit.md"))
     args = parser.parse_args(argv)
     t = np.linspace(0.0, 1.0, SAMPLES)
 
@@ -129,19 +115,15 @@ def main(argv=None):
         print(f"{mesh_name} {variant}: done", file=sys.stderr, flush=True)
 
     anchor = np.min(rows[-2][2])
-    lines = [
-        "# Curves on implicit surfaces: speed",
-        "",
-        f"Measured by `python bench/bench_implicit.py` on {datetime.date.today().isoformat()}; {machine()}.",
-        "",
+    intro = (
         f"A {SAMPLES}-sample cubic (Definition 2) through Fig. 1's control points on the torus R = {MAJOR:g}, "
         f"r = {MINOR:g} (u = {FIG1_ANGLES[0]}°, v = {FIG1_ANGLES[1]}°), and through four points of a "
         "five-element metaball (threshold 0.6, stiffness 2). CPU time of one curve, best and median of "
         f"{args.rounds} rounds after a warm-up; the mesh's set-up ({setup:.2f} s for {len(faces):,} triangles) "
         "is not in its rows. The last column: the largest |h| / |∇h| of the curve's points (their distance "
         "to the surface), or for the mesh the largest distance from the analytic torus's intrinsic curve "
-        "(the mesh's own approximation of the torus).",
-        "",
+        "(the mesh's own approximation of the torus).")
+    lines = [
         "| surface | Φ | best (ms) | median (ms) | target | vs exact shortest on the mesh | check |",
         "|---|---|---:|---:|---|---:|---|",
     ]
@@ -150,13 +132,9 @@ def main(argv=None):
         goal = "—" if target is None else (f"< {1000 * target:g} ms: " + ("met" if times.min() < target else "missed"))
         lines.append(f"| {surface_name} | {variant} | {best:.1f} | {median:.1f} | {goal} | "
                      f"{times.min() / anchor:.3f}× | {check} |")
-    lines += ["", "Reproduce: `python bench/bench_implicit.py` (a few minutes, most of it the metaball's intrinsic "
-              "curve); `--rounds`, `--triangles`.", ""]
-    table = "\n".join(lines)
-    print(table)
-    os.makedirs(os.path.dirname(args.out), exist_ok=True)
-    with open(args.out, "w") as out:
-        out.write(table)
+    print("wrote", report.write_page("implicit", "Curves on implicit surfaces: speed", __file__, intro, lines,
+                                     "one thread", "Reproduce: `python bench/bench_implicit.py` (a few minutes, "
+                                     "most of it the metaball's intrinsic curve); `--rounds`, `--triangles`."))
 
 
 if __name__ == "__main__":

@@ -23,8 +23,10 @@ def machine(extra=""):
     """One line: the CPU, cores, Python and numpy (and `extra`, e.g. the Blender release)."""
     import numpy
     parts = [cpu_model(), f"{os.cpu_count()} cores", f"Python {platform.python_version()}",
-             f"numpy {numpy.__version__}"]
-    return ", ".join(parts + ([extra] if extra else []))
+             f"numpy {numpy.__version__}"] + ([extra] if extra else [])
+    if hasattr(os, "getloadavg"):
+        parts.append(f"load average {os.getloadavg()[0]:.1f} at the end (other work sharing the cores)")
+    return ", ".join(parts)
 
 
 def write_page(name, title, script, intro, rows, extra="", notes=""):

@@ -48,6 +48,10 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
         layout.operator("mbezier.add_surface", text="Tangent Developable", icon='MESH_GRID').kind = 'DEVELOPABLE'
+        layout.operator("mbezier.bake_motion", icon='ANIM')
+        layout.operator("mbezier.add_tensor_curve", icon='META_ELLIPSOID').source = 'OBJECTS'
+        layout.operator("mbezier.add_tensor_curve", text="Tensors From File", icon='FILE').source = 'FILE'
+        layout.operator("mbezier.add_chebyshev_net", icon='MESH_UVSPHERE')
         settings = managed(context, 'CURVE', "manifold_bezier")
         if settings is None:
             if managed(context, 'MESH', "manifold_bezier_surface") is None:
@@ -176,6 +180,56 @@ class VIEW3D_PT_manifold_bezier_analytic(SidebarPanel, bpy.types.Panel):
             layout.operator("mbezier.add_mesh_curve", text="Curve on It", icon='OUTLINER_OB_CURVE')
 
 
+class VIEW3D_PT_manifold_bezier_motion(SidebarPanel, bpy.types.Panel):
+    bl_label = "Rigid Motion"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.manifold_bezier_motion.kind != 'NONE'
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_motion
+        for name in ("geometry", "evaluation", "frame_start", "frame_end", "trail_count"):
+            layout.prop(settings, name)
+        followed = sum(c.source is not None for c in settings.controls)
+        layout.label(text=f"{len(settings.controls)} key poses, {followed} following objects")
+        column = layout.column(align=True)
+        for index, pose in enumerate(settings.controls):
+            row = column.row(align=True)
+            row.label(text=pose.source.name if pose.source is not None else f"Pose {index} (frame {pose.frame:g})")
+            row.enabled = pose.source is None
+            row.prop(pose, "location", text="")
+        layout.operator("mbezier.update_motion", icon='FILE_REFRESH')
+        if settings.status:
+            paragraph(layout, context, settings.status, 'ERROR')
+
+
+class VIEW3D_PT_manifold_bezier_tensors(SidebarPanel, bpy.types.Panel):
+    bl_label = "Tensor Ellipsoids"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        return managed(context, 'MESH', "manifold_bezier_tensors") is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_tensors
+        for name in ("segment", "evaluation", "count", "size"):
+            layout.prop(settings, name)
+        followed = sum(c.source is not None for c in settings.controls)
+        layout.label(text=f"{len(settings.controls)} control ellipsoids, {followed} following objects")
+        if settings.filepath:
+            layout.label(text=f"From {bpy.path.basename(settings.filepath)}", icon='FILE')
+        if settings.status:
+            paragraph(layout, context, settings.status, 'ERROR')
+
+
 classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface,
-           VIEW3D_PT_manifold_bezier_analytic)
+           VIEW3D_PT_manifold_bezier_analytic, VIEW3D_PT_manifold_bezier_motion, VIEW3D_PT_manifold_bezier_tensors)
 register, unregister = bpy.utils.register_classes_factory(classes)
