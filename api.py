@@ -18,7 +18,7 @@ import bpy
 import numpy as np
 
 from . import manifolds
-from .operators import live, sphere_curves, surfaces
+from .operators import fcurves, live, motions, sphere_curves, surfaces, tensors
 from .operators.blender_io import read_vectors, to_local
 from .operators.curve_state import is_live
 from .operators.implicit_reading import is_target
@@ -152,34 +152,39 @@ def world_points(obj):
 
 
 def live_objects(objects=None):
-    """The live curves (on meshes and on the sphere) and surfaces among `objects` (default: the file's)."""
-    objects = bpy.data.objects if objects is None else objects
-    curves = [obj for obj in objects if is_live(obj, None)]
-    made = [obj for obj in objects if obj.type == 'MESH' and obj.manifold_bezier_surface.kind != 'NONE']
-    return curves, made
+    """The live objects among `objects` (default: the file's), in the order they rebuild: curves (on
+    meshes, metaballs, analytic surfaces and the sphere), surfaces (which may run along curves),
+    tensor curves, baked motions. Returns [(object, kind)]."""
+    objects = list(bpy.data.objects if objects is None else objects)
+    found = [(obj, 'CURVE') for obj in objects if is_live(obj, None)]
+    found += [(obj, 'SURFACE') for obj in objects if obj.type == 'MESH' and obj.manifold_bezier_surface.kind != 'NONE']
+    found += [(obj, 'TENSORS') for obj in objects if obj.type == 'MESH' and obj.manifold_bezier_tensors.kind != 'NONE']
+    found += [(obj, 'MOTION') for obj in objects if obj.manifold_bezier_motion.kind != 'NONE']
+    return found
 
 
-def _rebuilt(obj, kind, before, error):
+def _shape(obj, kind):
+    """What rebuilding can move, in world units: a motion's keyed locations, else world_points."""
+    if kind == 'MOTION':
+        return fcurves.read_keys(obj, "location", 3)[1] if fcurves.find(obj, "location", 0) else np.zeros((0, 3))
+    return world_points(obj)
+
+
+def _rebuilt(obj, text, kind, before, error):
+    """The Rebuilt of one object of live `kind` (said as `text`), from its shape before."""
     if error:
-        return Rebuilt(obj.name, kind, 'failed', message=str(error))
-    after = world_points(obj)
+        return Rebuilt(obj.name, text, 'failed', message=str(error))
+    after = _shape(obj, kind)
     if before.shape != after.shape:
-        return Rebuilt(obj.name, kind, 'changed', float("inf"), f"{len(before)} points, now {len(after)}")
+        return Rebuilt(obj.name, text, 'changed', float("inf"), f"{len(before)} points, now {len(after)}")
     moved = float(np.max(np.linalg.norm(after - before, axis=1), initial=0.0))
     scale = float(np.max(np.abs(after), initial=1.0))
-    return Rebuilt(obj.name, kind, 'changed' if moved > 1e-9 * max(scale, 1.0) else 'unchanged', moved)
+    return Rebuilt(obj.name, text, 'changed' if moved > 1e-9 * max(scale, 1.0) else 'unchanged', moved)
 
 
-def rebuild(objects=None, report=None):
-    """Re-evaluate every live curve and surface (among `objects`, default the file's) against its
-    meshes and empties as they are now, as a pipeline does after a mesh changed upstream: curves
-    first, each mesh read once, then surfaces (which may run along those curves). Hand-edited curves
-    are left as they are and count as failed. Returns a Rebuilt per object; `report(line)` hears each."""
-    curves, made = live_objects(objects)
-    before = {obj: world_points(obj) for obj in curves + made}
-    results = []
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    by_mesh = {}
+def _rebuild_curves(curves, depsgraph):
+    """[(object, kind text, error or "")] of the live curves, each mesh read once."""
+    results, by_mesh = [], {}
     for obj in curves:
         by_mesh.setdefault(obj.manifold_bezier.mesh if obj.manifold_bezier.kind == 'MESH' else None, []).append(obj)
     for mesh_obj, on_it in by_mesh.items():
@@ -198,13 +203,31 @@ def rebuild(objects=None, report=None):
                 status = sphere_curves.rebuild(obj)
             else:
                 status = error or live.rebuild(obj, depsgraph, geometry)
-            results.append((obj, kind, status))
-    for obj in made:
-        results.append((obj, obj.manifold_bezier_surface.kind.lower() + " surface", surfaces.rebuild(obj)))
+            results.append((obj, kind, 'CURVE', status))
+    return results
+
+
+def rebuild(objects=None, report=None):
+    """Re-evaluate every live object (among `objects`, default the file's) against its meshes,
+    metaballs and empties as they are now, as a pipeline does after a mesh changed upstream: curves
+    first, each mesh read once, then surfaces (which may run along those curves), tensor curves and
+    baked motions. Hand-edited curves are left as they are and count as failed. Returns a Rebuilt
+    per object; `report(line)` hears each."""
+    found = live_objects(objects)
+    before = {obj: _shape(obj, kind) for obj, kind in found}
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    results = _rebuild_curves([obj for obj, kind in found if kind == 'CURVE'], depsgraph)
+    for obj, kind in found:
+        if kind == 'SURFACE':
+            results.append((obj, obj.manifold_bezier_surface.kind.lower() + " surface", kind, surfaces.rebuild(obj)))
+        elif kind == 'TENSORS':
+            results.append((obj, "tensor curve", kind, tensors.rebuild(obj)))
+        elif kind == 'MOTION':
+            results.append((obj, "rigid motion", kind, motions.rebake(obj)))
     bpy.context.view_layer.update()
     outcomes = []
-    for obj, kind, status in results:
-        outcome = _rebuilt(obj, kind, before[obj], status)
+    for obj, text, kind, status in results:
+        outcome = _rebuilt(obj, text, kind, before[obj], status)
         outcomes.append(outcome)
         if report is not None:
             report(str(outcome))

@@ -111,10 +111,11 @@ def parser():
     shown.add_argument("--engine", choices=ENGINES, default="workbench", help="render engine (default: workbench)")
     shown.set_defaults(run=run_figures)
 
-    again = commands.add_parser("rebuild", help="re-evaluate the live curves and surfaces of a .blend file",
-                                description="Open a .blend file, re-evaluate every live curve and surface in it "
-                                            "against its meshes and empties as they are now (as a pipeline does "
-                                            "after a mesh changed upstream) and report what changed or failed.")
+    again = commands.add_parser("rebuild", help="re-evaluate the live objects of a .blend file",
+                                description="Open a .blend file, re-evaluate every live object in it (curves, "
+                                            "surfaces, tensor curves, baked motions) against its meshes and "
+                                            "empties as they are now (as a pipeline does after a mesh changed "
+                                            "upstream) and report what changed or failed.")
     again.add_argument("file", type=_existing(".blend"), metavar="FILE.blend")
     again.add_argument("--save", action="store_true", help="save the file afterwards (default: only report)")
     again.set_defaults(run=run_rebuild)

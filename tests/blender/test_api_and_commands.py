@@ -201,14 +201,16 @@ def test_curve_command_failure_exits_1_with_the_reason(cli, scene, tmp_path, cap
 
 
 @contextmanager
-def _extension_not_listening(live):
+def _extension_not_listening(live=None):
     """Change a file as another tool would, with the extension's live updates not running."""
+    operators = importlib.import_module(sandbox.MODULE + ".operators")
     handlers = bpy.app.handlers.depsgraph_update_post
-    handlers.remove(live.follow_meshes)
+    for handler in operators.HANDLERS:
+        handlers.remove(handler)
     try:
         yield
     finally:
-        handlers.append(live.follow_meshes)
+        handlers.extend(operators.HANDLERS)
 
 
 def test_rebuild_brings_a_file_up_to_date_with_its_changed_mesh(api, cli, scene, tmp_path, capsys):
@@ -267,3 +269,42 @@ def test_api_curve_on_a_metaball_from_positions(api, scene, manifold_error):
     assert curve.manifold_bezier.mesh == ball and len(api.world_points(curve)) == 17
     with pytest.raises(manifold_error, match="no vertices to pick"):
         api.curve_on_mesh(ball, [0, 1])
+
+
+def test_rebuild_covers_tensor_curves_and_baked_motions(cli, scene, tmp_path, capsys):
+    """Every live kind follows its inputs on rebuild: a tensor curve's control ellipsoid and a
+    motion's key-pose object moved while the extension was not running."""
+    ellipsoids = []
+    for i in range(3):
+        empty = bpy.data.objects.new(f"E.{i}", None)
+        bpy.context.collection.objects.link(empty)
+        empty.location, empty.scale = (2.0 * i, 0.0, 0.0), (1.0, 0.5 + 0.2 * i, 0.4)
+        empty.select_set(True)
+        ellipsoids.append(empty)
+    bpy.context.view_layer.update()
+    assert bpy.ops.mbezier.add_tensor_curve(count=5) == {'FINISHED'}
+    for obj in bpy.context.selected_objects:
+        obj.select_set(False)
+    keys = []
+    for i in range(3):
+        empty = bpy.data.objects.new(f"K.{i}", None)
+        bpy.context.collection.objects.link(empty)
+        empty.location, empty.rotation_euler = (0.0, i, 0.5 * i), (0.0, 0.0, 0.4 * i)
+        empty.select_set(True)
+        keys.append(empty)
+    bpy.ops.mesh.primitive_cube_add(size=0.3)
+    for empty in keys:
+        empty.select_set(True)
+    bpy.context.view_layer.update()
+    assert bpy.ops.mbezier.bake_motion() == {'FINISHED'}
+    path = tmp_path / "live.blend"
+    with _extension_not_listening():
+        ellipsoids[2].location.z = 1.0
+        keys[1].location.x = 0.7
+        bpy.context.view_layer.update()
+        bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    capsys.readouterr()
+    assert cli.main(["rebuild", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "(tensor curve): changed, moved up to" in out and "(rigid motion): changed, moved up to" in out
+    assert "2 live objects: 2 changed, 0 unchanged, 0 failed" in out
