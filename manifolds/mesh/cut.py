@@ -1,0 +1,399 @@
+"""A curve cut into a polygon mesh: new vertices where the curve crosses edges and where its
+points lie inside faces, the faces it crosses split so that a chain of new edges runs along it,
+and for every new vertex and corner the old ones it interpolates.
+
+The curve comes as a Track (tracks.py): straight pieces inside single triangles of the mesh's
+MeshSurface. Each triangle a piece crosses, or whose edge holds a point of the cut, is
+triangulated with the cut's points as vertices and its pieces as edges (constrained.py); the
+triangles of each old face are then merged back into as few simple polygons as the cut allows
+(merging.py), so a quad cut from edge to edge becomes two quads or a triangle and a pentagon, and
+a face the cut only touches gains one corner. Faces the cut does not reach keep their loops.
+
+Points are identified by what holds them, so none is made twice: an old vertex by its index, a
+point on an edge by the edge's two vertices and its place along it, a point inside by its
+triangle and barycentrics. A new vertex on an edge interpolates the edge's two ends, one inside a
+triangle its three corners; a new corner interpolates the corners of its own old face at those
+vertices, so a UV map that was continuous stays so, and a seam stays a seam (polygons.py).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ManifoldError
+from .constrained import COINCIDENT, arrange, triangulate
+from .merging import merge
+from .polygons import Interpolation, Polygons, _ranges
+from .surface import MeshSurface
+from .tracks import trace
+
+#: A barycentric coordinate this small is 0: the point lies on the edge (or at the vertex).
+SNAP = 1e-12
+#: A cut point on a diagonal inside an old face this close (relative to the mesh's size) to the
+#: line of its neighbours along the cut is dropped: the cut goes straight on there.
+DISSOLVE = 1e-12
+
+
+@dataclass
+class Cut:
+    """A mesh with a curve cut into it.
+
+    polygons: the new mesh; its first V vertices are the old ones, unchanged, the new ones follow.
+    vertices, loops: how each new vertex and loop takes its attributes from the old ones
+    (Interpolation). face_source (F',): the old face each new face is (part of).
+    replaced (k,): the old faces the cut split or gave a corner, whose pieces are the new faces
+    from `first_new_face` on; the old faces the cut missed come first, in their order.
+    vertex_edge (N, 2): for each new vertex (index V + i) the old vertices of the edge it lies on,
+    or −1, −1 inside a face. chains: the vertices along the curve, one array per stretch
+    (a closed curve's first vertex repeated at its end). edges (E, 2): the new mesh's edges along
+    the curve. region: for a closed curve, the new faces on its left (counter-clockwise round
+    it, seen along the normals), or None."""
+    polygons: Polygons
+    vertices: Interpolation
+    loops: Interpolation
+    face_source: np.ndarray
+    replaced: np.ndarray
+    first_new_face: int
+    vertex_edge: np.ndarray
+    chains: list
+    edges: np.ndarray
+    region: np.ndarray = None
+
+    @property
+    def old_vertex_count(self):
+        return len(self.vertices) - len(self.vertex_edge)
+
+
+def cut(polygons, surface, track, triangulated=False):
+    """Cut `track` (a Track on `surface`, the MeshSurface made from `polygons`) into the mesh.
+    `triangulated`: leave the split faces as triangles instead of merging them into polygons."""
+    if len(surface.input_vertex) != len(polygons.vertices):
+        raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
+                            f"this one has {len(polygons.vertices)}")
+    points = _Points(polygons, surface)
+    triangles, starts, ends = track.segments(surface)
+    node_ids = []                                       # per piece: (global id at start, at end)
+    for t, a, b in zip(triangles.tolist(), starts, ends):
+        node_ids.append((points.add(t, a), points.add(t, b)))
+    pieces = {}                                         # triangle → [(global id, global id)]
+    for t, (a, b) in zip(triangles.tolist(), node_ids):
+        if a != b:
+            pieces.setdefault(t, []).append((a, b))
+    atoms, cut_edges, chain_of_piece = {}, set(), {}
+    for t in sorted(set(points.local) | set(pieces)):
+        atoms[t], runs = _split_triangle(points, t, pieces.get(t, []))
+        for (a, b), run in runs.items():
+            chain_of_piece[(t, a, b)] = run
+            for u, v in zip(run[:-1], run[1:]):
+                cut_edges.add((min(u, v), max(u, v)))
+    chains = _chains(triangles.tolist(), node_ids, chain_of_piece, track.closed)
+    result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated)
+    chains = result.chains
+    result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
+    if track.closed:
+        result.region = _left_of(result.polygons, chains, cut_edges)
+    return result
+
+
+class _Points:
+    """The cut's points: old vertices by index, new ones numbered from V on, each new one with its
+    old vertices and weights, and per triangle the points it holds with their barycentrics."""
+
+    def __init__(self, polygons, surface):
+        self.surface = surface
+        self.old = len(polygons.vertices)
+        self.corner_loops = {}
+        self.polygons = polygons
+        self.weights = []                   # per new point: (old vertices (3,), weights (3,))
+        self.edge = []                      # per new point: (a, b) of its edge, or (−1, −1)
+        self.home = []                      # per new point: (surface triangle, barycentric) holding it
+        self.on_edges = {}                  # (a, b), a < b → [(s from a, id)]
+        self.inside = {}                    # triangle → [(barycentric, id)]
+        self.local = {}                     # triangle → {id: barycentric}
+
+    def corners(self, t):
+        """The loops (3,) and old vertices (3,) of triangle t's corners."""
+        if t not in self.corner_loops:
+            loops = self.polygons.triangle_loops(self.surface, [t])[0]
+            self.corner_loops[t] = (loops, self.polygons.loop_vertex[loops])
+        return self.corner_loops[t]
+
+    def add(self, t, bary):
+        """The id of the point at barycentrics `bary` of triangle t (made if new), recorded in
+        every triangle holding it."""
+        bary = _snapped(bary)
+        support = np.flatnonzero(bary > 0)
+        _, corner = self.corners(t)
+        if len(support) == 1:
+            vertex = int(corner[support[0]])
+            self._hold(t, vertex, bary)
+            return vertex
+        if len(support) == 3:
+            for other, found in self.inside.get(t, []):
+                if np.max(np.abs(other - bary)) <= COINCIDENT:
+                    return found
+            found = self._new(corner, bary, (-1, -1), (t, bary))
+            self.inside.setdefault(t, []).append((bary, found))
+            self._hold(t, found, bary)
+            return found
+        k = int(next(k for k in range(3) if bary[k] == 0)) + 1     # the side from corner k to k + 1
+        k %= 3
+        found = self._on_edge(t, k, bary)
+        twin = int(self.surface.topology.twin[3 * t + k])
+        if twin >= 0:                                              # the same point seen from across
+            other, j = twin // 3, twin % 3
+            across = np.zeros(3)
+            across[j], across[(j + 1) % 3] = bary[(k + 1) % 3], bary[k]
+            self._on_edge(other, j, across)
+        return found
+
+    def _on_edge(self, t, k, bary):
+        _, corner = self.corners(t)
+        a, b = int(corner[k]), int(corner[(k + 1) % 3])
+        s = float(bary[(k + 1) % 3])                               # from a towards b
+        key, s = ((a, b), s) if a < b else ((b, a), 1.0 - s)
+        for other, found in self.on_edges.get(key, []):
+            if abs(other - s) <= COINCIDENT:
+                break
+        else:
+            weights = np.array([1.0 - s, s, 0.0])
+            found = self._new(np.array([key[0], key[1], key[0]]), weights, key, (t, bary))
+            self.on_edges.setdefault(key, []).append((s, found))
+        self._hold(t, found, bary)
+        return found
+
+    def _new(self, vertices, weights, edge, home):
+        self.weights.append((np.asarray(vertices, dtype=np.int64), np.asarray(weights, dtype=np.float64)))
+        self.edge.append(edge)
+        self.home.append(home)
+        return self.old + len(self.weights) - 1
+
+    def _hold(self, t, point, bary):
+        self.local.setdefault(t, {}).setdefault(point, bary)
+
+    def positions(self, vertices):
+        if not self.weights:
+            return np.zeros((0, 3))
+        index = np.array([w[0] for w in self.weights])
+        weight = np.array([w[1] for w in self.weights])
+        return np.einsum("nk,nkj->nj", weight, vertices[index])
+
+
+def _snapped(bary):
+    bary = np.where(np.asarray(bary, dtype=np.float64) <= SNAP, 0.0, bary)
+    total = bary.sum()
+    if total <= 0:
+        raise ManifoldError("cut: a curve point with no positive barycentric coordinate")
+    return bary / total
+
+
+def _split_triangle(points, t, pieces):
+    """Triangle t triangulated with every cut point it holds as a vertex and its pieces as chains
+    of edges: (triangles as global id triples, counter-clockwise as the triangle is wound; for
+    each piece (a, b) the global ids along it). Crossings of pieces become new points inside."""
+    _, corner = points.corners(t)
+    held = points.local.get(t, {})
+    ids = [int(c) for c in corner]
+    local_bary = list(np.eye(3))
+    index = {v: k for k, v in enumerate(ids)}
+    for point, bary in held.items():
+        if point not in index:
+            index[point] = len(ids)
+            ids.append(point)
+            local_bary.append(bary)
+    layout = [bary[1:] for bary in local_bary]         # the triangle as (0, 0), (1, 0), (0, 1): affine
+    segments = [(index[a], index[b]) for a, b in pieces]
+    crossings, runs = arrange(np.array(layout), segments, 1.0)
+    for x, y in crossings.tolist():
+        bary = _snapped(np.array([1.0 - x - y, x, y]))
+        point = points.add(t, bary)
+        index[point] = len(ids)
+        ids.append(point)
+        local_bary.append(bary)
+        layout.append(bary[1:])
+    sides = [[], [], []]
+    for i in range(3, len(ids)):
+        bary = local_bary[i]
+        for k in range(3):
+            if bary[(k + 2) % 3] == 0.0:
+                sides[k].append(i)
+    for k in range(3):
+        sides[k].sort(key=lambda i: local_bary[i][(k + 1) % 3])
+    constraints = [(run[i], run[i + 1]) for run in runs for i in range(len(run) - 1)]
+    local = triangulate(np.array(layout), sides, constraints, 1.0)
+    out_runs = {}
+    for (a, b), run in zip(pieces, runs):
+        out_runs[(a, b)] = [ids[i] for i in run]
+    return [tuple(ids[i] for i in triangle) for triangle in local], out_runs
+
+
+def _chains(triangles, node_ids, runs, closed):
+    """The vertices along the curve, piece after piece, as stretches."""
+    chain = []
+    for t, (a, b) in zip(triangles, node_ids):
+        run = runs.get((t, a, b), [a, b]) if a != b else [a]
+        for v in run:
+            if not chain or chain[-1] != v:
+                chain.append(v)
+    return [np.array(chain, dtype=np.int64)]
+
+
+def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
+    """The new mesh: old faces the cut missed, then the pieces of those it reached (cut_edges
+    and chains updated where points are dissolved)."""
+    old_count = points.old
+    touched_triangles = np.array(sorted(atoms), dtype=np.int64)
+    replaced = np.unique(surface.triangle_face[touched_triangles]) if len(atoms) else np.zeros(0, dtype=np.int64)
+    on_cut = lambda u, v: (min(u, v), max(u, v)) in cut_edges
+    new_faces, face_source = [], []
+    for face in replaced.tolist():
+        face_atoms = []
+        for t in surface._triangles_of_face(face, "face"):
+            t = int(t)
+            if t in atoms:
+                face_atoms.extend(atoms[t])
+            else:
+                face_atoms.append(tuple(int(v) for v in points.corners(t)[1]))
+        pieces = [list(a) for a in face_atoms] if triangulated else merge(face_atoms, on_cut)[0]
+        new_faces.extend(pieces)
+        face_source.extend([face] * len(pieces))
+    if not triangulated:
+        new_faces, chains = _dissolve(points, surface, new_faces, chains, cut_edges)
+    kept = np.ones(polygons.face_count, dtype=bool)
+    kept[replaced] = False
+    kept_faces = np.flatnonzero(kept)
+    kept_loops = _ranges(polygons.loop_start[kept_faces], polygons.loop_total[kept_faces])
+    total = np.concatenate([polygons.loop_total[kept_faces], [len(f) for f in new_faces]]).astype(np.int64)
+    loop_vertex = np.concatenate([polygons.loop_vertex[kept_loops],
+                                  np.array([v for f in new_faces for v in f], dtype=np.int64)])
+    start = np.concatenate([[0], np.cumsum(total)[:-1]]).astype(np.int64)
+    new_count = len(points.weights)
+    vertices = np.concatenate([polygons.vertices, points.positions(polygons.vertices)])
+    result_polygons = Polygons(vertices, start, total, loop_vertex)
+    vertex_rows = np.array([w[0] for w in points.weights], dtype=np.int64).reshape(-1, 3)
+    vertex_weights = np.array([w[1] for w in points.weights]).reshape(-1, 3)
+    vertex_source = np.concatenate([np.arange(old_count), -1 - np.arange(new_count)])
+    # the loops: copies of the kept faces' loops, then per corner of a new face the loop of its
+    # old face at an old vertex, or the mix of that face's loops a new vertex stands for
+    loop_source = [kept_loops]
+    rows, weights = [], []
+    for face, corners in zip(face_source, new_faces):
+        at = {int(v): int(l) for v, l in zip(polygons.face(face), range(polygons.loop_start[face],
+                                                                          polygons.loop_start[face]
+                                                                          + polygons.loop_total[face]))}
+        sources = []
+        for v in corners:
+            if v < old_count:
+                sources.append(at[v])
+                continue
+            old_vertices, w = points.weights[v - old_count]
+            sources.append(-1 - len(rows))
+            rows.append([at[int(o)] for o in old_vertices])
+            weights.append(w)
+        loop_source.append(np.array(sources, dtype=np.int64))
+    loop_source = np.concatenate(loop_source)
+    loops = Interpolation(loop_source, np.array(rows, dtype=np.int64).reshape(-1, 3),
+                          np.array(weights).reshape(-1, 3))
+    return Cut(result_polygons, Interpolation(vertex_source, vertex_rows, vertex_weights), loops,
+               np.concatenate([kept_faces, np.array(face_source, dtype=np.int64)]), replaced, len(kept_faces),
+               np.array(points.edge, dtype=np.int64).reshape(-1, 2), chains, np.zeros((0, 2), dtype=np.int64))
+
+
+def _dissolve(points, surface, faces, chains, cut_edges):
+    """Drop the new points where the cut crosses a diagonal inside an old face (one the face was
+    fanned into triangles by, not one of its edges) straight on: on each side of the cut they are
+    a corner between two cut edges in line, so a quad cut from edge to edge stays two quads.
+    Renumbers the remaining new points; returns (faces, chains), cut_edges updated in place."""
+    old = points.old
+    twin, triangle_face = surface.topology.twin, surface.triangle_face
+    positions = None
+    neighbours = {}
+    for chain in chains:
+        for i in range(1, len(chain) - 1):
+            neighbours.setdefault(int(chain[i]), []).append((int(chain[i - 1]), int(chain[i + 1])))
+    holders = {}
+    for f, face in enumerate(faces):
+        for i, v in enumerate(face):
+            if v >= old:
+                holders.setdefault(v, []).append((face[i - 1], face[(i + 1) % len(face)]))
+    drop = set()
+    for p, seen in neighbours.items():
+        if p < old or len(seen) != 1 or len(holders.get(p, ())) != 2:
+            continue
+        t, bary = points.home[p - old]
+        zero = np.flatnonzero(bary == 0)
+        if len(zero) != 1:
+            continue
+        k = (int(zero[0]) + 1) % 3
+        across = int(twin[3 * t + k])
+        if across < 0 or triangle_face[across // 3] != triangle_face[t]:
+            continue                                      # an edge of the old face: the corner stays
+        u, w = seen[0]
+        if any({a, b} != {u, w} for a, b in holders[p]):
+            continue
+        if positions is None:
+            positions = np.concatenate([points.polygons.vertices, points.positions(points.polygons.vertices)])
+        a, b, x = positions[u], positions[w], positions[p]
+        ab = b - a
+        off = np.linalg.norm(np.cross(ab, x - a)) / max(np.linalg.norm(ab), 1e-300)
+        if off <= DISSOLVE * surface.scale:
+            drop.add(p)
+    if not drop:
+        return faces, chains
+    for p in drop:
+        u, w = neighbours[p][0]
+        cut_edges.discard((min(u, p), max(u, p)))
+        cut_edges.discard((min(w, p), max(w, p)))
+        cut_edges.add((min(u, w), max(u, w)))
+    kept = [i for i in range(len(points.weights)) if old + i not in drop]
+    number = {old + i: old + j for j, i in enumerate(kept)}
+    renumber = lambda v: number.get(v, v)
+    points.weights = [points.weights[i] for i in kept]
+    points.edge = [points.edge[i] for i in kept]
+    points.home = [points.home[i] for i in kept]
+    faces = [[renumber(v) for v in face if v not in drop] for face in faces]
+    chains = [np.array([renumber(int(v)) for v in chain if int(v) not in drop], dtype=np.int64) for chain in chains]
+    edges = {(renumber(u), renumber(v)) for u, v in cut_edges}
+    cut_edges.clear()
+    cut_edges.update(edges)
+    return faces, chains
+
+
+def _left_of(polygons, chains, cut_edges):
+    """The faces on the left of a closed cut: those with a cut edge in the cut's direction, and
+    every face reached from them without crossing the cut."""
+    loop_next = polygons.next_loop(np.arange(len(polygons.loop_vertex)))
+    tail, head = polygons.loop_vertex, polygons.loop_vertex[loop_next]
+    face = polygons.loop_face
+    by_edge = {}
+    for f, u, v in zip(face.tolist(), tail.tolist(), head.tolist()):
+        by_edge[(u, v)] = f
+    seeds = []
+    for chain in chains:
+        for u, v in zip(chain[:-1].tolist(), chain[1:].tolist()):
+            if (u, v) in by_edge:
+                seeds.append(by_edge[(u, v)])
+    inside = np.zeros(polygons.face_count, dtype=bool)
+    stack = list(set(seeds))
+    inside[stack] = True
+    while stack:
+        f = stack.pop()
+        for u, v in zip(polygons.face(f).tolist(), np.roll(polygons.face(f), -1).tolist()):
+            if (min(u, v), max(u, v)) in cut_edges:
+                continue
+            g = by_edge.get((v, u))
+            if g is not None and not inside[g]:
+                inside[g] = True
+                stack.append(g)
+    return np.flatnonzero(inside)
+
+
+def cut_curve(polygons, points, closed=False, triangulated=False, surface=None):
+    """Cut the curve through surface points `points` (k, 4) into the polygon mesh (`surface`: its
+    MeshSurface, made from `polygons` when not given): consecutive samples are joined along the
+    surface as in tracks.trace."""
+    from .surface import MeshSurface
+    from .tracks import trace
+    if surface is None:
+        surface = MeshSurface(polygons.vertices, polygons.faces())
+    return cut(polygons, surface, trace(surface, points, closed=closed), triangulated=triangulated)

@@ -1,0 +1,209 @@
+"""A curve cut into a polygon mesh (manifolds/mesh/cut.py): the new edges run along the curve,
+the mesh stays manifold with its area, its old vertices and every attribute interpolated without
+tearing; straight cuts across a quad grid leave quads; a closed cut bounds its region."""
+
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from manifolds.errors import ManifoldError
+from manifolds.mesh import MeshSurface
+from manifolds.mesh.cut import cut, cut_curve
+from manifolds.mesh.polygons import Polygons
+from manifolds.mesh.tracks import trace
+from meshes import bumpy_patch, icosphere, torus
+
+#: Every new point is a convex combination of old ones, computed once: rounding only.
+ON_CURVE = 1e-9
+AREA = 1e-9
+
+
+def grid(n=8, quads=True):
+    """A flat n × n grid on the unit square, of quads or of triangles."""
+    x, y = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1), indexing="ij")
+    vertices = np.stack([x, y, np.zeros_like(x)], axis=-1).reshape(-1, 3)
+    at = lambda i, j: i * (n + 1) + j
+    faces = []
+    for i in range(n):
+        for j in range(n):
+            quad = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]
+            faces += [quad] if quads else [quad[:3], [quad[0], quad[2], quad[3]]]
+    return vertices, np.array(faces)
+
+
+MESHES = {"patch": lambda: bumpy_patch(12), "sphere": lambda: icosphere(3), "torus": lambda: torus()}
+
+
+def fan_triangles(polygons):
+    """The faces as fans of triangles, as index triples (for areas: the faces here are triangles,
+    or planar, or the pieces of the same triangles the old faces were fanned into)."""
+    return np.array([[f[0], f[i], f[i + 1]] for f in polygons.faces() for i in range(1, len(f) - 1)])
+
+
+def area(vertices, triangles):
+    p = vertices[triangles]
+    return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+
+
+def signed_area_2d(uv, triangles):
+    p = uv[triangles]
+    a, b = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    return 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum()
+
+
+def directed_edges(polygons):
+    return Counter((u, v) for f in polygons.faces() for u, v in zip(f, f[1:] + f[:1]))
+
+
+def distance_to_pieces(surface, track, positions):
+    """The distance of each position (k, 3) to the nearest straight piece of the track."""
+    triangles, starts, ends = track.segments(surface)
+    corners = surface.vertices[surface.triangles[triangles]]
+    a, b = np.einsum("ni,nij->nj", starts, corners), np.einsum("ni,nij->nj", ends, corners)
+    ab = b - a
+    s = np.clip(np.einsum("knj,nj->kn", positions[:, None] - a, ab) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
+    nearest = a + s[..., None] * ab
+    return np.linalg.norm(nearest - positions[:, None], axis=2).min(axis=1)
+
+
+def cases():
+    for name in MESHES:
+        for seed in range(3):
+            for closed in (False, True):
+                yield name, seed, closed
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    out = {}
+    for name, make in MESHES.items():
+        vertices, faces = make()
+        out[name] = (Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces))
+    return out
+
+
+@pytest.mark.parametrize("name,seed,closed", list(cases()))
+def test_cut_runs_along_the_curve_and_keeps_the_mesh(meshes, name, seed, closed):
+    polygons, surface = meshes[name]
+    rng = np.random.default_rng(seed)
+    track = trace(surface, surface.random(rng, (8,)), closed=closed)
+    merged, triangulated = cut(polygons, surface, track), cut(polygons, surface, track, triangulated=True)
+    old = len(polygons.vertices)
+    for result in (merged, triangulated):
+        new = result.polygons
+        assert np.array_equal(new.vertices[:old], polygons.vertices)                 # old vertices untouched
+        chain = result.chains[0]
+        assert distance_to_pieces(surface, track, new.vertices[chain]).max() < ON_CURVE * surface.scale
+        edges = {tuple(sorted(e)) for e in directed_edges(new)}
+        assert all(tuple(sorted(e)) in edges for e in zip(chain[:-1].tolist(), chain[1:].tolist()))
+        middles = new.vertices[result.edges].mean(axis=1)
+        assert distance_to_pieces(surface, track, middles).max() < ON_CURVE * surface.scale
+        assert max(directed_edges(new).values()) == 1                                # consistently wound
+        assert len(np.unique(new.vertices, axis=0)) == len(new.vertices)              # no vertex twice
+    # manifold (the surface checks edges and vertices), of the same area
+    again = MeshSurface(triangulated.polygons.vertices, fan_triangles(triangulated.polygons))
+    assert len(again.vertices) == len(triangulated.polygons.vertices)
+    assert abs(again.area.sum() - surface.area.sum()) < AREA * surface.area.sum()
+    for result in (merged, triangulated):
+        new = result.polygons
+        # untouched faces keep their loops, in their order
+        kept = result.face_source[:result.first_new_face]
+        assert not np.isin(kept, result.replaced).any()
+        assert [new.face(f).tolist() for f in range(result.first_new_face)] == [polygons.face(f).tolist() for f in kept]
+    assert merged.polygons.face_count <= triangulated.polygons.face_count
+
+
+@pytest.mark.parametrize("name", list(MESHES))
+def test_attributes_interpolate_per_face_without_tearing(meshes, name):
+    """Positions come out of the vertex weights; a corner attribute that is a different affine
+    function of position on every old face comes out as its own face's function at each new
+    corner (so a seam stays a seam and a UV map never mixes across faces)."""
+    polygons, surface = meshes[name]
+    rng = np.random.default_rng(5)
+    result = cut_curve(polygons, surface.random(rng, (6,)), surface=surface)
+    new = result.polygons
+    assert np.abs(result.vertices(polygons.vertices) - new.vertices).max() < 1e-12 * surface.scale
+    maps = rng.normal(size=(polygons.face_count, 3, 2))
+    offsets = rng.normal(size=(polygons.face_count, 2))
+    corner_uv = lambda mesh, face_of_loop: (np.einsum("lj,ljk->lk", mesh.vertices[mesh.loop_vertex],
+                                                       maps[face_of_loop]) + offsets[face_of_loop])
+    old_uv = corner_uv(polygons, polygons.loop_face)
+    expected = corner_uv(new, result.face_source[new.loop_face])
+    assert np.abs(result.loops(old_uv) - expected).max() < 1e-9
+    # a vertex attribute at old vertices is copied exactly
+    weights = rng.uniform(size=len(polygons.vertices))
+    assert np.array_equal(result.vertices(weights)[:len(polygons.vertices)], weights)
+    assert np.all(result.vertices.nearest(np.arange(len(polygons.vertices))) < len(polygons.vertices))
+
+
+def test_uv_island_area_unchanged():
+    vertices, faces = bumpy_patch(12)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    uv = vertices[polygons.loop_vertex, :2] * [0.4, 0.3] + [0.5, 0.5]                  # one island
+    for seed in range(4):
+        track = trace(surface, surface.random(np.random.default_rng(seed), (8,)), closed=seed % 2 == 1)
+        result = cut(polygons, surface, track, triangulated=True)
+        new_uv = result.loops(uv)
+        corners = np.arange(len(result.polygons.loop_vertex)).reshape(-1, 3)
+        before = signed_area_2d(uv, np.arange(len(uv)).reshape(-1, 3))
+        assert abs(signed_area_2d(new_uv, corners) - before) < 1e-9 * abs(before)
+
+
+def test_a_straight_cut_across_a_quad_grid_leaves_quads():
+    vertices, faces = grid(8)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    ends, _ = surface.closest_points(np.array([[0.0, 0.53, 0.0], [1.0, 0.53, 0.0]]))
+    result = cut_curve(polygons, ends, surface=surface)
+    new = result.polygons
+    sizes = np.bincount(new.loop_total)
+    assert sizes[4] == len(faces) + 8 and sizes.sum() == len(faces) + 8          # 8 quads crossed, each in two
+    assert len(new.vertices) == len(vertices) + 9                                 # 7 inner edges and 2 boundary ones
+    assert np.allclose(new.vertices[len(vertices):, 1], 0.53, atol=1e-12)
+    assert len(result.edges) == 8
+
+
+def test_an_edge_point_gives_the_face_beyond_one_corner():
+    vertices, faces = grid(4)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    ends, _ = surface.closest_points(np.array([[0.1, 0.1, 0.0], [0.1, 0.25, 0.0]]))   # ends on the edge y = 0.25
+    result = cut_curve(polygons, ends, surface=surface)
+    sizes = sorted(result.polygons.loop_total[result.first_new_face:].tolist())
+    # the quad holding the cut keeps one polygon with a slit's end edge, its neighbour above one
+    # more corner; no vertex is added twice across the edge
+    assert len(result.polygons.vertices) == len(vertices) + 2
+    assert 5 in sizes
+
+
+def test_a_closed_cut_bounds_its_region():
+    vertices, faces = grid(10, quads=False)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    ring = np.stack([0.5 + 0.3 * np.cos(angles), 0.5 + 0.3 * np.sin(angles), 0 * angles], axis=1)
+    points, _ = surface.closest_points(ring)
+    result = cut_curve(polygons, points, closed=True, surface=surface)
+    polygon_area = 0.5 * 0.3 ** 2 * 12 * np.sin(2 * np.pi / 12)                   # straight between samples
+    region = result.polygons
+    inside = [[f[0], f[i], f[i + 1]] for f in (region.face(g).tolist() for g in result.region)
+              for i in range(1, len(f) - 1)]
+    assert abs(area(region.vertices, np.array(inside)) - polygon_area) < 1e-12
+    assert result.chains[0][0] == result.chains[0][-1]
+
+
+def test_curve_through_vertices_adds_no_vertex_there():
+    vertices, faces = grid(4, quads=False)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    at = surface.at_vertices(np.array([0, 12]))                                  # corner to corner, along diagonals
+    result = cut_curve(polygons, at, surface=surface)
+    assert len(result.polygons.vertices) == len(vertices)
+    assert result.edges.tolist() == [[0, 6], [6, 12]]                             # along the old diagonals
+    assert result.polygons.face_count == polygons.face_count
+
+
+def test_cut_needs_the_surface_of_this_mesh():
+    vertices, faces = grid(4)
+    other = grid(5)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(*other)
+    points, _ = surface.closest_points(np.array([[0.1, 0.1, 0.0], [0.9, 0.8, 0.0]]))
+    with pytest.raises(ManifoldError, match="surface"):
+        cut(polygons, surface, trace(surface, points))
