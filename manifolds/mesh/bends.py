@@ -52,7 +52,8 @@ def reach(search, query, vertex, distance, corner, back, parent):
             a[bends] for a in (query, vertex, distance, corner, back, parent))
         floats = np.empty((len(vertex), 3))
         floats[:, E_DIST], floats[:, E_BACK] = distance, back
-        floats[:, E_KEY] = distance + np.linalg.norm(search.solver.vertices[vertex] - search.goal[query], axis=1)
+        floats[:, E_KEY] = distance if search.goal is None else (
+            distance + np.linalg.norm(search.solver.vertices[vertex] - search.goal[query], axis=1))
         ints = np.empty((len(vertex), 4), dtype=np.int64)
         ints[:, E_VERTEX], ints[:, E_CORNER], ints[:, E_PARENT], ints[:, E_QUERY] = vertex, corner, parent, query
         search.push("e", floats, ints)

@@ -125,17 +125,44 @@ class ExactGeodesics:
             self.column[search.columned] = 0
             self.target_mark[search.marked] = False
 
+    def distance_field(self, sources, radius):
+        """The exact distance from the nearest of the surface points `sources` (n, 4) to every
+        vertex closer than `radius`: (vertices (k,), distances (k,)). The same windows, with no
+        target: each is taken in order of the least distance through it, and the search stops
+        at the radius, so it covers only the surface within it (a band, not the whole mesh)."""
+        self.tables()
+        sources = self.mesh.project(np.asarray(sources, dtype=np.float64).reshape(-1, 4))
+        if not len(sources):
+            raise ManifoldError("distance field: no sources")
+        if not radius > 0:
+            raise ManifoldError(f"distance field: the radius must be positive (got {radius})")
+        search = _Search(self, sources, None, radius=float(radius))
+        try:
+            search.propagate()
+            vertices = search.columned.copy()
+            distance = search.dist[0, 1:len(vertices) + 1].copy()
+        finally:
+            self.column[search.columned] = 0
+        inside = distance < radius
+        return vertices[inside], distance[inside]
+
 
 class _Search:
     """Exact searches for many pairs at once: the pending windows and vertex events with their
     lower bounds, each search's best length, its vertices' distances (a table with a row per
     search and a column per vertex met), and every item propagated (for tracing paths back)."""
 
-    def __init__(self, solver, sources, targets):
+    def __init__(self, solver, sources, targets, radius=None):
+        """Searches from sources (n, 4) to targets (n, 4); or with targets None, one search from
+        all the sources at once with no target, out to `radius` (a distance field)."""
         self.solver = solver
         self.frames, self.fan_offsets, self.fan_corners, self.corner_start = solver.tables()
         self.sources, self.targets = sources, targets
+        if targets is None:
+            self._field(solver, sources, radius)
+            return
         count = len(sources)
+        self.source_query = np.arange(count)
         self.goal = solver.mesh.positions(targets)
         chord = np.linalg.norm(solver.mesh.positions(sources) - self.goal, axis=1)
         self.scale = 1.0 / np.maximum(chord, TINY)   # bounds are compared as fractions of the chord
@@ -158,7 +185,37 @@ class _Search:
         solver.target_mark[self.marked] = True
         self.target_vertex = np.array([_vertex_of(solver, t) for t in targets], dtype=np.int64)
 
+    def _field(self, solver, sources, radius):
+        """One search from every source, no target: the bounds are distances through the items
+        alone (goal None), and nothing at the radius or beyond is taken."""
+        self.source_query = np.zeros(len(sources), dtype=np.int64)
+        self.goal = None
+        self.scale = np.array([1.0 / radius])
+        self.best = np.array([radius])
+        self.best_item = [None]
+        self.windows, self.window_count, self.events, self.event_count = [], 0, [], 0
+        self.windows_of = np.zeros(1, dtype=np.int64)
+        self.pending, self.pools = {"w": [], "e": []}, {"w": None, "e": None}
+        self.columned = np.zeros(0, dtype=np.int64)
+        self.dist = np.full((1, 64), np.inf)
+        self.target_triangles, self.targets_in = [[]], {}
+        self.marked = np.zeros(0, dtype=np.int64)
+        self.target_vertex = np.array([-1])
+
     def run(self):
+        self.propagate()
+        unreached = np.flatnonzero(~np.isfinite(self.best))
+        if len(unreached):
+            raise ManifoldError(f"geodesic: the points of pair {int(unreached[0])} lie on different connected "
+                                "components")
+        self.windows = [_joined(self.windows)] if self.windows else []
+        self.events = [np.concatenate(self.events)] if self.events else []
+        return [Certificate(float(self.best[q]), *self._trace(q), int(self.windows_of[q]))
+                for q in range(len(self.best))]
+
+    def propagate(self):
+        """Take windows and vertex events in batches of their bounds until none is left below
+        its search's best."""
         self._start()
         while True:
             lowest = np.full(len(self.best), np.inf)
@@ -175,14 +232,6 @@ class _Search:
             taken = self._take("w", QUERY, limit)
             if taken is not None:
                 windows.propagate(self, *taken)
-        unreached = np.flatnonzero(~np.isfinite(self.best))
-        if len(unreached):
-            raise ManifoldError(f"geodesic: the points of pair {int(unreached[0])} lie on different connected "
-                                "components")
-        self.windows = [_joined(self.windows)] if self.windows else []
-        self.events = [np.concatenate(self.events)] if self.events else []
-        return [Certificate(float(self.best[q]), *self._trace(q), int(self.windows_of[q]))
-                for q in range(len(self.best))]
 
     # -- the queue -------------------------------------------------------------------------------
     def push(self, kind, floats, ints):
@@ -254,11 +303,11 @@ class _Search:
         of those triangles."""
         solver = self.solver
         inside = np.count_nonzero(self.sources[:, 1:] > 0, axis=1) == 3
-        queries = [np.flatnonzero(inside)]
+        queries = [self.source_query[inside]]
         starts = [(self.sources[inside, 0].astype(np.int64), self.sources[inside, 1:])]
-        for q in np.flatnonzero(~inside).tolist():   # on an edge or at a vertex: in each triangle holding it
-            for triangle, bary in _containing(solver, self.sources[q]):
-                queries.append(np.array([q]))
+        for i in np.flatnonzero(~inside).tolist():   # on an edge or at a vertex: in each triangle holding it
+            for triangle, bary in _containing(solver, self.sources[i]):
+                queries.append(self.source_query[[i]])
                 starts.append((np.array([triangle]), bary[None]))
         query = np.concatenate(queries)
         triangle = np.concatenate([t for t, _ in starts])

@@ -22,6 +22,10 @@ MARGIN = 1e-12
 FROM_SOURCE = -(1 << 62)
 #: A denominator this small stands for zero (a degenerate triangle or a grazing ray).
 TINY = 1e-300
+#: A window sees its triangle's third vertex where the ray to it crosses the edge this close to
+#: the window's interval (relative to the edge): the intervals of neighbouring windows meet there
+#: up to rounding, and a vertex seen by neither would keep no distance.
+SEES = 1e-9
 #: The next and previous corner of a triangle, by corner.
 NEXT, PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
 
@@ -61,14 +65,18 @@ def bound(search, query, start, end, length, floats):
     """σ + min over X of the interval of |S − X| + |X − b|, for windows on edges from vertex
     `start` to `end` (of `length`), b the target of each window's search. Both distances are
     convex along the edge; laid out on either side of its line, their sum is least where the
-    straight segment between them crosses it (clamped to the interval)."""
+    straight segment between them crosses it (clamped to the interval). With no target (a
+    distance field, goal None): σ + min over X of |S − X| alone."""
+    sx, height = floats[:, SX], np.abs(floats[:, SY])
+    if search.goal is None:
+        t = np.minimum(np.maximum(sx, floats[:, LO]), floats[:, HI])
+        return floats[:, SIGMA] + np.hypot(t - sx, height)
     vertices, goal = search.solver.vertices, search.goal[query]
     near = vertices[start] - goal
     far = vertices[end] - goal
     near2 = (near * near).sum(axis=1)
     along = (near2 - (far * far).sum(axis=1) + length * length) * (0.5 / np.maximum(length, TINY))
     off = np.sqrt(np.maximum(near2 - along * along, 0.0))
-    sx, height = floats[:, SX], np.abs(floats[:, SY])
     t = sx + (along - sx) * height / np.maximum(height + off, TINY)
     t = np.minimum(np.maximum(t, floats[:, LO]), floats[:, HI])
     return floats[:, SIGMA] + np.hypot(t - sx, height) + np.hypot(t - along, off)
@@ -114,7 +122,8 @@ def propagate(search, floats, ints):
     wx, wy = frame[:, 1], frame[:, 2]
     # where the ray from S through w crosses the edge (a degenerate triangle hides w)
     xw = sx + (wx - sx) * sy / np.minimum(sy - wy, -TINY)
-    sees = np.flatnonzero((xw >= lo) & (xw <= hi))
+    slack = SEES * length                          # rounding between neighbouring windows: none may miss w
+    sees = np.flatnonzero((xw >= lo - slack) & (xw <= hi + slack))
     if len(sees):
         qx, qy = sx[sees] - wx[sees], sy[sees] - wy[sees]
         # the direction back to S, as an angle from w's first edge (w → u)
