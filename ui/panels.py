@@ -115,6 +115,10 @@ class VIEW3D_PT_manifold_bezier_controls(SidebarPanel, bpy.types.Panel):
         for target, label, icon in (('CURVE', "Curve", 'OUTLINER_OB_CURVE'), ('MESH', "Mesh", 'OUTLINER_OB_MESH'),
                                     ('GREASE_PENCIL', "Stroke", 'OUTLINER_OB_GREASEPENCIL')):
             row.operator("mbezier.freeze_curve", text=label, icon=icon).target = target
+        if settings.kind == 'MESH':
+            row = self.layout.row(align=True, heading="Into Mesh")
+            row.operator("mbezier.cut_curve_into_mesh", text="Cut", icon='MOD_EDGESPLIT')
+            row.operator("mbezier.geodesic_band", text="Band", icon='MOD_VERTEX_WEIGHT')
 
 
 class VIEW3D_PT_manifold_bezier_surface(SidebarPanel, bpy.types.Panel):

@@ -259,6 +259,14 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
         face_source.extend([face] * len(pieces))
     if not triangulated:
         new_faces, chains = _dissolve(points, surface, new_faces, chains, cut_edges)
+    # a face the cut only passed at a corner comes back as it was: not replaced
+    same = [_same_loop(pieces, polygons.face(face).tolist()) for pieces, face in zip(new_faces, face_source)]
+    alone = np.bincount(np.array(face_source, dtype=np.int64), minlength=polygons.face_count) == 1
+    unchanged = {face for face, equal in zip(face_source, same) if equal and alone[face]}
+    if unchanged:
+        new_faces = [f for f, source in zip(new_faces, face_source) if source not in unchanged]
+        face_source = [source for source in face_source if source not in unchanged]
+        replaced = np.array([f for f in replaced.tolist() if f not in unchanged], dtype=np.int64)
     kept = np.ones(polygons.face_count, dtype=bool)
     kept[replaced] = False
     kept_faces = np.flatnonzero(kept)
@@ -297,6 +305,17 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
     return Cut(result_polygons, Interpolation(vertex_source, vertex_rows, vertex_weights), loops,
                np.concatenate([kept_faces, np.array(face_source, dtype=np.int64)]), replaced, len(kept_faces),
                np.array(points.edge, dtype=np.int64).reshape(-1, 2), chains, np.zeros((0, 2), dtype=np.int64))
+
+
+def _same_loop(first, second):
+    """Whether two vertex loops are the same up to where they start."""
+    if len(first) != len(second) or not first:
+        return False
+    try:
+        k = second.index(first[0])
+    except ValueError:
+        return False
+    return second[k:] + second[:k] == list(first)
 
 
 def _dissolve(points, surface, faces, chains, cut_edges):

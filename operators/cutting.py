@@ -1,0 +1,272 @@
+"""Curves into their mesh: Cut Curve into Mesh inserts a live curve into the mesh's topology (a
+chain of new edges along it, every attribute carried over), Geodesic Band writes the exact
+distance from the curve as a vertex attribute and a vertex group with a falloff.
+
+Both read the curve as it stands on its mesh (its samples as surface points, the same evaluation
+the curve shows) and change only the mesh, each in one undo step; the curve then follows the new
+mesh as after any edit of it.
+"""
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
+
+from .. import manifolds
+from ..manifolds.mesh import bands
+from ..manifolds.mesh.cut import cut_curve
+from .curve_state import active_mesh_curve, bind_controls, checked_options, evaluate, mesh_gone, stored_controls
+from .cut_writing import read_polygons, write_cut
+from .live import WORKER
+from .mesh_reading import read_geometry, shape_for
+
+FALLOFF_ITEMS = (
+    ('SMOOTH', "Smooth", "1 on the curve, easing out to 0 at the radius (smoothstep)"),
+    ('LINEAR', "Linear", "1 on the curve, falling evenly to 0 at the radius"),
+    ('SPHERE', "Sphere", "A rounded profile: flat on the curve, steep near the radius"),
+    ('CONSTANT', "Constant", "1 everywhere within the radius"),
+)
+#: How far the evaluated mesh may be from the mesh itself (relative to its size) for the curve on
+#: it to be cut into the mesh.
+SAME_SHAPE = 1e-6
+
+
+def curve_on_surface(context, obj):
+    """(the curve's Shape, its samples as surface points (k, 4), whether it is closed) as the
+    curve is evaluated now."""
+    settings = obj.manifold_bezier
+    if mesh_gone(obj):
+        raise manifolds.ManifoldError(settings.status)
+    options = checked_options(settings)
+    geometry = read_geometry(settings.mesh, context.evaluated_depsgraph_get())
+    with WORKER.engine():
+        shape = shape_for(geometry)
+        controls = bind_controls(shape, stored_controls(settings))
+        _, points, _ = evaluate(shape.surface, controls, options)
+    return shape, points, bool(options.cyclic)
+
+
+def check_same_mesh(mesh_obj, geometry):
+    """The cut goes into the mesh itself: its modifiers must leave the surface the curve lies on
+    as the mesh has it."""
+    mesh = mesh_obj.data
+    local = np.empty(3 * len(mesh.vertices))
+    mesh.vertices.foreach_get("co", local)
+    local = local.reshape(-1, 3)
+    shown = geometry.to_local(geometry.vertices)
+    if (len(shown) != len(local) or int(geometry.polygons.max(initial=-1)) + 1 != len(mesh.polygons)
+            or np.abs(shown - local).max() > SAME_SHAPE * max(float(np.ptp(local, axis=0).max()), 1e-30)):
+        raise manifolds.ManifoldError(
+            f"{mesh_obj.name}: its modifiers change its surface, and the cut goes into the mesh itself; apply them "
+            "or turn them off in the viewport first")
+    return local
+
+
+def edge_flags(mesh, edges, name, value=True):
+    """Set a boolean edge property (use_seam, use_edge_sharp, use_freestyle_mark) on `edges`."""
+    flags = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.edges.foreach_get(name, flags)
+    flags[edges] = value
+    mesh.edges.foreach_set(name, flags)
+
+
+def attribute(mesh, name, domain, data_type):
+    """The mesh attribute `name` of this domain and type, made (or remade) as needed."""
+    found = mesh.attributes.get(name)
+    if found is not None and (found.domain != domain or found.data_type != data_type):
+        mesh.attributes.remove(found)
+        found = None
+    return found if found is not None else mesh.attributes.new(name, data_type, domain)
+
+
+def vertex_group(obj, name, vertices, weights):
+    """The vertex group `name` holding exactly `vertices` with `weights`."""
+    group = obj.vertex_groups.get(name) or obj.vertex_groups.new(name=name)
+    group.remove(list(range(len(obj.data.vertices))))
+    for vertex, weight in zip(np.asarray(vertices).tolist(), np.asarray(weights).tolist()):
+        group.add([vertex], weight, 'REPLACE')
+    return group
+
+
+class CurveOnMeshOperator:
+    """The active object is a curve on a mesh, in Object Mode."""
+
+    @classmethod
+    def poll(cls, context):
+        obj = active_mesh_curve(context)
+        return obj is not None and obj.manifold_bezier.mesh is not None and context.mode == 'OBJECT'
+
+
+class MBEZIER_OT_cut_curve_into_mesh(CurveOnMeshOperator, bpy.types.Operator):
+    bl_idname = "mbezier.cut_curve_into_mesh"
+    bl_label = "Cut Curve into Mesh"
+    bl_description = ("Insert the active curve into its mesh: new edges run exactly along it, the faces it crosses "
+                      "split, every attribute (UV maps, colours, vertex groups, shape keys, creases) carried over")
+    bl_options = {'REGISTER', 'UNDO'}
+
+    mark_seam: BoolProperty(name="Seam", default=False, description="Mark the new edges as UV seams")
+    mark_sharp: BoolProperty(name="Sharp", default=False, description="Mark the new edges sharp")
+    crease: FloatProperty(name="Crease", default=0.0, min=0.0, max=1.0, subtype='FACTOR',
+                          description="Edge crease of the new edges (0: left as it is)")
+    mark_freestyle: BoolProperty(name="Freestyle", default=False, description="Mark the new edges as Freestyle edges")
+    edge_attribute: StringProperty(name="Edge Attribute", default="Cut",
+                                   description="A boolean edge attribute set on the new edges (empty: none)")
+    triangulate: BoolProperty(name="Triangulate", default=False,
+                              description="Leave the faces the curve crosses as triangles, instead of as few "
+                                          "polygons as the cut allows (quads stay quads)")
+    split: BoolProperty(name="Split", default=False,
+                        description="Split the mesh along the cut (the new edges become a boundary on each side)")
+    select: BoolProperty(name="Select", default=True,
+                         description="Select the new edges (a closed curve: the faces inside it)")
+    region_group: StringProperty(name="Region Group", default="",
+                                 description="A closed curve: put the vertices inside it in this vertex group "
+                                             "(empty: none)")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        column = layout.column(heading="Mark")
+        for name in ("mark_seam", "mark_sharp", "mark_freestyle"):
+            column.prop(self, name)
+        layout.prop(self, "crease")
+        layout.prop(self, "edge_attribute")
+        layout.prop(self, "triangulate")
+        layout.prop(self, "split")
+        layout.prop(self, "select")
+        layout.prop(self, "region_group")
+
+    def execute(self, context):
+        obj = active_mesh_curve(context)
+        mesh_obj = obj.manifold_bezier.mesh
+        try:
+            shape, points, closed = curve_on_surface(context, obj)
+            local = check_same_mesh(mesh_obj, shape.geometry)
+            polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
+            with WORKER.engine():
+                result = cut_curve(polygons, points, closed=closed, triangulated=self.triangulate,
+                                   surface=shape.surface)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        edges, region = write_cut(mesh_obj, result, local)
+        bounds_nothing = result.region is not None and len(region) == len(mesh_obj.data.polygons)
+        if bounds_nothing:                           # a loop round a torus's tube: both sides are one
+            result.region, region = None, np.zeros(0, dtype=np.int64)
+        self._mark(mesh_obj, edges, region, result, closed)
+        if self.split and len(edges):
+            _split(mesh_obj.data, edges)
+        if bounds_nothing:
+            self.report({'WARNING'}, f"Cut into {mesh_obj.name}: {len(edges)} edges along the curve; the closed curve "
+                                     "bounds no region (the mesh is one piece on both sides of it), so none is "
+                                     "selected")
+        else:
+            self.report({'INFO'}, f"Cut into {mesh_obj.name}: {len(result.vertex_edge)} new vertices, {len(edges)} "
+                                  "edges along the curve" + (f", {len(region)} faces inside it" if closed else ""))
+        return {'FINISHED'}
+
+    def _mark(self, mesh_obj, edges, region, result, closed):
+        mesh = mesh_obj.data
+        if self.mark_seam:
+            edge_flags(mesh, edges, "use_seam")
+        if self.mark_sharp:
+            edge_flags(mesh, edges, "use_edge_sharp")
+        if self.mark_freestyle and hasattr(bpy.types.MeshEdge, "use_freestyle_mark"):
+            edge_flags(mesh, edges, "use_freestyle_mark")
+        elif self.mark_freestyle:
+            _set_edges(attribute(mesh, "freestyle_edge", 'EDGE', 'BOOLEAN'), edges, True)
+        if self.crease > 0:
+            _set_edges(attribute(mesh, "crease_edge", 'EDGE', 'FLOAT'), edges, self.crease)
+        if self.edge_attribute:
+            _set_edges(attribute(mesh, self.edge_attribute, 'EDGE', 'BOOLEAN'), edges, True, clear=True)
+        if self.select:
+            for items in (mesh.vertices, mesh.edges, mesh.polygons):
+                items.foreach_set("select", np.zeros(len(items), dtype=bool))
+            if closed and len(region):
+                chosen = np.zeros(len(mesh.polygons), dtype=bool)
+                chosen[region] = True
+                mesh.polygons.foreach_set("select", chosen)
+                corners = np.unique(result.polygons.loop_vertex[np.isin(result.polygons.loop_face, region)])
+            else:
+                chosen = np.zeros(len(mesh.edges), dtype=bool)
+                chosen[edges] = True
+                mesh.edges.foreach_set("select", chosen)
+                corners = np.unique(result.edges)
+            picked = np.zeros(len(mesh.vertices), dtype=bool)
+            picked[corners] = True
+            mesh.vertices.foreach_set("select", picked)
+        if self.region_group and len(region):
+            inside = np.unique(result.polygons.loop_vertex[np.isin(result.polygons.loop_face, region)])
+            vertex_group(mesh_obj, self.region_group, inside, np.ones(len(inside)))
+        mesh.update()
+
+
+def _set_edges(layer, edges, value, clear=False):
+    values = np.zeros(len(layer.data), dtype=bool if isinstance(value, bool) else np.float64)
+    if not clear:
+        layer.data.foreach_get("value", values)
+    values[edges] = value
+    layer.data.foreach_set("value", values)
+
+
+def _split(mesh, edges):
+    """Split the mesh along the edges (each side keeps its own copy of the cut's vertices)."""
+    import bmesh
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        bm.edges.ensure_lookup_table()
+        bmesh.ops.split_edges(bm, edges=[bm.edges[int(e)] for e in edges])
+        bm.to_mesh(mesh)
+    finally:
+        bm.free()
+    mesh.update()
+
+
+class MBEZIER_OT_geodesic_band(CurveOnMeshOperator, bpy.types.Operator):
+    bl_idname = "mbezier.geodesic_band"
+    bl_label = "Geodesic Band"
+    bl_description = ("Write the exact distance over the surface from the active curve to every vertex of its mesh "
+                      "within a radius, as a vertex attribute and as a vertex group that falls off with it (a "
+                      "mask, a modifier weight, a painting stencil)")
+    bl_options = {'REGISTER', 'UNDO'}
+
+    radius: FloatProperty(name="Radius", default=0.2, min=1e-6, subtype='DISTANCE',
+                          description="How far from the curve the band reaches, over the surface")
+    falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default='SMOOTH',
+                          description="How the group's weight falls from 1 on the curve to 0 at the radius")
+    distance_attribute: StringProperty(name="Distance Attribute", default="Geodesic Distance",
+                                       description="A float vertex attribute of the distance (the radius beyond "
+                                                   "it); empty: none")
+    group: StringProperty(name="Vertex Group", default="Geodesic Band",
+                          description="A vertex group of the band with the falloff's weights; empty: none")
+
+    def execute(self, context):
+        obj = active_mesh_curve(context)
+        mesh_obj = obj.manifold_bezier.mesh
+        try:
+            shape, points, closed = curve_on_surface(context, obj)
+            geometry, surface = shape.geometry, shape.surface
+            if geometry.renumbered_by is not None:
+                raise manifolds.ManifoldError(
+                    f"{mesh_obj.name}: the {geometry.renumbered_by} modifier renumbers its vertices, so a distance "
+                    "per vertex of the mesh itself is not known; apply it or turn it off in the viewport first")
+            with WORKER.engine():
+                vertices, found = bands.distances(surface, points, self.radius, closed=closed,
+                                                  spacing=0.25 * surface.typical_edge)
+        except manifolds.ManifoldError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        count = len(mesh_obj.data.vertices)
+        own = vertices < count                       # vertices the modifiers added have no place in the mesh
+        vertices, found = vertices[own], found[own]
+        if self.distance_attribute:
+            values = np.full(count, self.radius)
+            values[vertices] = found
+            attribute(mesh_obj.data, self.distance_attribute, 'POINT', 'FLOAT').data.foreach_set("value", values)
+        if self.group:
+            vertex_group(mesh_obj, self.group, vertices, bands.falloff(found, self.radius, self.falloff))
+        mesh_obj.data.update()
+        self.report({'INFO'}, f"Geodesic band on {mesh_obj.name}: {len(vertices)} vertices within {self.radius:g}")
+        return {'FINISHED'}
+
+
+classes = (MBEZIER_OT_cut_curve_into_mesh, MBEZIER_OT_geodesic_band)

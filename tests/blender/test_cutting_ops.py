@@ -1,0 +1,264 @@
+"""Cut Curve into Mesh and Geodesic Band inside Blender: every attribute at the old vertices
+unchanged, UV area unchanged, the new edges marked as asked, closed curves' regions, undo in one
+step, and band distances against the plane's closed form."""
+
+import bmesh
+import bpy
+import numpy as np
+import pytest
+
+from scene_helpers import add_empties
+
+#: UV area: a sum of shoelace areas of the same regions, cut into pieces: rounding only (float32
+#: UVs are read as they are stored, the new corners mixed in float64 and stored in float32).
+UV_AREA = 1e-6
+
+
+def activate(obj):
+    for other in bpy.context.selected_objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+
+
+def live_curve(mesh_obj, positions, **options):
+    """A live curve on the mesh through empties at `positions`, active."""
+    add_empties(positions)
+    activate(mesh_obj)
+    for empty in (o for o in bpy.data.objects if o.type == 'EMPTY'):
+        empty.select_set(True)
+    options.setdefault("offset", 0.0)
+    before = set(bpy.data.objects)
+    assert bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', True, **options) == {'FINISHED'}
+    (curve,) = set(bpy.data.objects) - before
+    for empty in [o for o in bpy.data.objects if o.type == 'EMPTY']:
+        bpy.data.objects.remove(empty)
+    activate(curve)
+    return curve
+
+
+def ring(count, radius=1.268, height=0.225, span=2 * np.pi):
+    angles = np.linspace(0, span, count + 1)[:-1] + 0.2
+    return np.stack([radius * np.cos(angles), radius * np.sin(angles), np.full(count, height)], axis=1)
+
+
+@pytest.fixture
+def torus(scene):
+    """A torus of quads with UVs, a vertex group, a shape key, a colour and vertex creases."""
+    bpy.ops.mesh.primitive_torus_add(major_segments=32, minor_segments=12, major_radius=1.0, minor_radius=0.35)
+    obj = bpy.context.active_object
+    mesh = obj.data
+    count = len(mesh.vertices)
+    rng = np.random.default_rng(3)
+    group = obj.vertex_groups.new(name="Weights")
+    for i in range(count):
+        group.add([i], float(rng.uniform()), 'REPLACE')
+    obj.shape_key_add(name="Basis")
+    key = obj.shape_key_add(name="Puff")
+    co = np.empty(3 * count)
+    key.data.foreach_get("co", co)
+    key.data.foreach_set("co", co + 0.05 * rng.normal(size=3 * count))
+    colour = mesh.attributes.new("Paint", 'FLOAT_COLOR', 'POINT')
+    colour.data.foreach_set("color", rng.uniform(size=4 * count))
+    crease = mesh.attributes.new("crease_vert", 'FLOAT', 'POINT')
+    crease.data.foreach_set("value", rng.uniform(size=count))
+    return obj
+
+
+def snapshot(obj):
+    """Everything per vertex and corner of the mesh, as arrays."""
+    mesh = obj.data
+    count = len(mesh.vertices)
+    co = np.empty(3 * count)
+    mesh.vertices.foreach_get("co", co)
+    out = {"co": co.reshape(-1, 3), "loops": np.array([l.vertex_index for l in mesh.loops]),
+           "faces": np.array([p.loop_total for p in mesh.polygons]),
+           "weights": np.array([obj.vertex_groups["Weights"].weight(i) for i in range(count)])}
+    for block in mesh.shape_keys.key_blocks:
+        values = np.empty(3 * count)
+        block.data.foreach_get("co", values)
+        out["key " + block.name] = values.reshape(-1, 3)
+    for name, field, size in (("Paint", "color", 4), ("crease_vert", "value", 1)):
+        values = np.empty(size * count)
+        mesh.attributes[name].data.foreach_get(field, values)
+        out[name] = values.reshape(count, -1)
+    uv = np.empty(2 * len(mesh.loops))
+    mesh.uv_layers.active.data.foreach_get("uv", uv)
+    out["uv"] = uv.reshape(-1, 2)
+    return out
+
+
+def uv_area(obj):
+    """The sum of the faces' signed areas in the UV map (shoelace; each island counted once)."""
+    mesh = obj.data
+    uv = np.empty(2 * len(mesh.loops))
+    mesh.uv_layers.active.data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 2)
+    start = np.array([p.loop_start for p in mesh.polygons])
+    total = np.array([p.loop_total for p in mesh.polygons])
+    following = np.arange(len(uv)) + 1
+    ends = start + total - 1
+    following[ends] = start
+    return 0.5 * float(np.sum(uv[:, 0] * uv[following, 1] - uv[following, 0] * uv[:, 1]))
+
+
+def manifold(mesh):
+    bm = bmesh.new()
+    bm.from_mesh(mesh)
+    try:
+        return all(e.is_manifold or e.is_boundary for e in bm.edges) and all(v.is_manifold for v in bm.verts)
+    finally:
+        bm.free()
+
+
+def cut(**options):
+    return bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', True, **options)
+
+
+def test_cut_keeps_every_attribute_at_the_old_vertices(torus):
+    curve = live_curve(torus, ring(3, span=np.pi), samples=24)
+    before = snapshot(torus)
+    area = uv_area(torus)
+    assert cut(mark_seam=True, crease=0.5) == {'FINISHED'}
+    after = snapshot(torus)
+    old = len(before["co"])
+    assert len(after["co"]) > old
+    for name in ("co", "weights", "key Basis", "key Puff", "Paint", "crease_vert"):
+        assert np.array_equal(after[name][:old], before[name]), name
+    assert abs(uv_area(torus) - area) < UV_AREA * abs(area)
+    assert manifold(torus.data)
+    mesh = torus.data
+    flags = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.attributes["Cut"].data.foreach_get("value", flags)
+    seams = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.edges.foreach_get("use_seam", seams)
+    assert flags.sum() > 0 and np.array_equal(seams, flags)
+    crease = np.empty(len(mesh.edges))
+    mesh.attributes["crease_edge"].data.foreach_get("value", crease)
+    assert np.allclose(crease[flags], 0.5) and np.all(crease[~flags] == 0)
+    # new vertices mix their neighbours: weights and colours stay within the old ranges
+    assert np.all((after["weights"] >= 0) & (after["weights"] <= 1))
+    assert np.all((after["Paint"] >= 0) & (after["Paint"] <= 1))
+    assert curve.manifold_bezier.mesh == torus
+
+
+def loop_round(centre=(1.35, 0.0, 0.0), size=0.15, count=4):
+    """Points round a spot on the torus's outer equator (a loop that bounds a small disc)."""
+    angles = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    return np.array(centre) + size * np.stack([0 * angles, np.cos(angles), np.sin(angles)], axis=1)
+
+
+def test_a_closed_cut_selects_its_region_and_fills_a_group(torus):
+    live_curve(torus, loop_round(), samples=32, cyclic=True)
+    assert cut(region_group="Inside") == {'FINISHED'}
+    mesh = torus.data
+    selected = np.zeros(len(mesh.polygons), dtype=bool)
+    mesh.polygons.foreach_get("select", selected)
+    assert 0 < selected.sum() < 0.2 * len(mesh.polygons)
+    centres = np.array([p.center[:] for p in mesh.polygons])
+    assert np.all(np.linalg.norm(centres[selected] - [1.35, 0, 0], axis=1) < 0.2)     # the disc the loop bounds
+    inside = torus.vertex_groups["Inside"]
+    members = [v.index for v in mesh.vertices if any(g.group == inside.index for g in v.groups)]
+    assert 0 < len(members) < 0.2 * len(mesh.vertices)
+
+
+def test_a_loop_that_bounds_nothing_says_so(torus):
+    live_curve(torus, ring(4, radius=1.0, height=0.35), samples=32, cyclic=True)
+    faces = len(torus.data.polygons)
+    assert cut() == {'FINISHED'}
+    assert len(torus.data.polygons) > faces                      # cut all the same, with no region
+    selected = np.zeros(len(torus.data.polygons), dtype=bool)
+    torus.data.polygons.foreach_get("select", selected)
+    assert not selected.any()
+
+
+def test_split_along_the_cut_opens_the_mesh(torus):
+    live_curve(torus, ring(4, radius=1.0, height=0.35), samples=32, cyclic=True)
+    assert cut(split=True) == {'FINISHED'}
+    bm = bmesh.new()
+    bm.from_mesh(torus.data)
+    boundary = sum(e.is_boundary for e in bm.edges)
+    bm.free()
+    assert boundary > 0                                            # the torus had none
+
+
+def test_undo_restores_the_mesh_exactly(torus, undo):
+    live_curve(torus, ring(3, span=np.pi), samples=24)
+    bpy.ops.ed.undo_push(message="before the cut")
+    before = snapshot(torus)
+    assert cut() == {'FINISHED'}
+    assert len(torus.data.vertices) > len(before["co"])
+    with undo():
+        bpy.ops.ed.undo()
+    restored = snapshot(bpy.data.objects[torus.name])
+    assert restored.keys() == before.keys()
+    for name, values in before.items():
+        assert np.array_equal(restored[name], values), name
+
+
+def test_a_shape_changing_modifier_is_an_error(torus):
+    curve = live_curve(torus, ring(3, span=np.pi), samples=16)
+    torus.modifiers.new("Bend", 'SIMPLE_DEFORM').deform_axis = 'Z'
+    bpy.context.view_layer.update()
+    activate(curve)
+    faces = len(torus.data.polygons)
+    with pytest.raises(RuntimeError, match="modifiers change its surface"):
+        cut()
+    assert len(torus.data.polygons) == faces
+
+
+def test_band_on_a_plane_is_the_distance_to_the_segment(scene):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=40, y_subdivisions=40, size=2.0)
+    grid = bpy.context.active_object
+    a, b = np.array([-0.5, -0.2, 0.0]), np.array([0.6, 0.3, 0.0])
+    live_curve(grid, np.array([a, b]), samples=8, geodesic='SHORTEST')
+    radius = 0.3
+    assert bpy.ops.mbezier.geodesic_band('EXEC_DEFAULT', True, radius=radius, falloff='LINEAR') == {'FINISHED'}
+    mesh = grid.data
+    count = len(mesh.vertices)
+    co = np.empty(3 * count)
+    mesh.vertices.foreach_get("co", co)
+    co = co.reshape(-1, 3)
+    s = np.clip((co - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+    exact = np.linalg.norm(a + s[:, None] * (b - a) - co, axis=1)
+    found = np.empty(count)
+    mesh.attributes["Geodesic Distance"].data.foreach_get("value", found)
+    edge = 2.0 / 40
+    spacing = 0.25 * edge                                   # the points the operator adds along the curve
+    inside = exact < radius - spacing
+    assert np.all(found[inside] >= exact[inside] - 1e-6)
+    assert np.all(found[inside] <= exact[inside] + 0.5 * spacing + 1e-6)
+    assert np.all(found[exact > radius] == np.float32(radius))
+    group = grid.vertex_groups["Geodesic Band"]
+    weights = np.array([group.weight(i) for i in np.flatnonzero(inside)])
+    assert np.allclose(weights, 1 - found[inside] / radius, atol=1e-6)
+
+
+def test_band_and_cut_need_a_live_curve(scene):
+    bpy.ops.mesh.primitive_cube_add()
+    assert not bpy.ops.mbezier.cut_curve_into_mesh.poll()
+    assert not bpy.ops.mbezier.geodesic_band.poll()
+
+
+def edge_lengths(mesh, chosen):
+    co = np.empty(3 * len(mesh.vertices))
+    mesh.vertices.foreach_get("co", co)
+    ends = np.empty(2 * len(mesh.edges), dtype=np.int64)
+    mesh.edges.foreach_get("vertices", ends)
+    ends = ends.reshape(-1, 2)[chosen]
+    co = co.reshape(-1, 3)
+    return float(np.linalg.norm(co[ends[:, 0]] - co[ends[:, 1]], axis=1).sum())
+
+
+def test_the_pieces_of_a_split_edge_keep_its_flags(torus):
+    live_curve(torus, ring(3, span=np.pi), samples=24)
+    mesh = torus.data
+    rng = np.random.default_rng(1)
+    sharp = rng.uniform(size=len(mesh.edges)) < 0.5
+    mesh.edges.foreach_set("use_edge_sharp", sharp)
+    length = edge_lengths(mesh, sharp)
+    assert cut(edge_attribute="") == {'FINISHED'}
+    after = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.edges.foreach_get("use_edge_sharp", after)
+    assert abs(edge_lengths(mesh, after) - length) < 1e-5 * length     # split sharp edges are sharp in pieces
+    assert "Cut" not in mesh.attributes
