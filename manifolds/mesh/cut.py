@@ -248,7 +248,7 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
     new_faces, face_source = [], []
     for face in replaced.tolist():
         face_atoms = []
-        for t in surface._triangles_of_face(face, "face"):
+        for t in _triangles_of(surface, face):
             t = int(t)
             if t in atoms:
                 face_atoms.extend(atoms[t])
@@ -270,14 +270,16 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
     kept = np.ones(polygons.face_count, dtype=bool)
     kept[replaced] = False
     kept_faces = np.flatnonzero(kept)
-    kept_loops = _ranges(polygons.loop_start[kept_faces], polygons.loop_total[kept_faces])
+    kept_loop = np.ones(len(polygons.loop_vertex), dtype=bool)
+    kept_loop[_ranges(polygons.loop_start[replaced], polygons.loop_total[replaced])] = False
+    kept_loops = np.flatnonzero(kept_loop)
     total = np.concatenate([polygons.loop_total[kept_faces], [len(f) for f in new_faces]]).astype(np.int64)
     loop_vertex = np.concatenate([polygons.loop_vertex[kept_loops],
                                   np.array([v for f in new_faces for v in f], dtype=np.int64)])
     start = np.concatenate([[0], np.cumsum(total)[:-1]]).astype(np.int64)
     new_count = len(points.weights)
     vertices = np.concatenate([polygons.vertices, points.positions(polygons.vertices)])
-    result_polygons = Polygons(vertices, start, total, loop_vertex)
+    result_polygons = Polygons.trusted(vertices, start, total, loop_vertex)
     vertex_rows = np.array([w[0] for w in points.weights], dtype=np.int64).reshape(-1, 3)
     vertex_weights = np.array([w[1] for w in points.weights]).reshape(-1, 3)
     vertex_source = np.concatenate([np.arange(old_count), -1 - np.arange(new_count)])
@@ -305,6 +307,23 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
     return Cut(result_polygons, Interpolation(vertex_source, vertex_rows, vertex_weights), loops,
                np.concatenate([kept_faces, np.array(face_source, dtype=np.int64)]), replaced, len(kept_faces),
                np.array(points.edge, dtype=np.int64).reshape(-1, 2), chains, np.zeros((0, 2), dtype=np.int64))
+
+
+def _triangles_of(surface, face):
+    """The surface triangles of an input face: looked up by bisection where the triangles come
+    in the order of their faces (Blender's loop triangles, fans of polygons), else by the
+    surface's index of them."""
+    order = surface.triangle_face
+    if _in_face_order(surface):
+        return np.arange(np.searchsorted(order, face, "left"), np.searchsorted(order, face, "right"))
+    return surface._triangles_of_face(face, "face")
+
+
+def _in_face_order(surface):
+    found = surface.__dict__.get("_cut_in_face_order")
+    if found is None:
+        found = surface.__dict__["_cut_in_face_order"] = bool(np.all(np.diff(surface.triangle_face) >= 0))
+    return found
 
 
 def _same_loop(first, second):

@@ -41,6 +41,10 @@ TWO_PI = 2.0 * math.pi
 BATCH = 0.02
 #: A vertex counts as a saddle when its angle sum exceeds 2π by more than this.
 FLAT = 1e-12
+#: The width of a batch of a distance field, as a fraction of its radius: wider than a search's
+#: (which ends at its target, not at a radius), as fewer rounds of numpy calls save more there than
+#: the windows taken early cost.
+FIELD_BATCH = 0.05
 
 
 @dataclass
@@ -190,7 +194,7 @@ class _Search:
         alone (goal None), and nothing at the radius or beyond is taken."""
         self.source_query = np.zeros(len(sources), dtype=np.int64)
         self.goal = None
-        self.scale = np.array([1.0 / radius])
+        self.scale = np.array([BATCH / (FIELD_BATCH * radius)])
         self.best = np.array([radius])
         self.best_item = [None]
         self.windows, self.window_count, self.events, self.event_count = [], 0, [], 0

@@ -35,6 +35,14 @@ class Polygons:
                    f"vertex index out of range 0..{len(self.vertices) - 1}", self.loop_vertex)
 
     @classmethod
+    def trusted(cls, vertices, loop_start, loop_total, loop_vertex):
+        """From arrays made by the engine itself (int64, consistent): no checks, no copies."""
+        polygons = cls.__new__(cls)
+        polygons.vertices, polygons.loop_start, polygons.loop_total, polygons.loop_vertex = (
+            vertices, loop_start, loop_total, loop_vertex)
+        return polygons
+
+    @classmethod
     def from_faces(cls, vertices, faces):
         """From faces as a (F, k) index array or a sequence of index sequences."""
         if isinstance(faces, np.ndarray) and faces.ndim == 2:
