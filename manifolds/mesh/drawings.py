@@ -1,0 +1,63 @@
+"""2D drawings onto a mesh surface round an anchor, through the exponential map there.
+
+A point p of the drawing (after its placement: position, rotation, scale) goes to exp_a(p), the
+end of the straightest geodesic from the anchor a along the tangent vector p (Fig. 4 of the
+paper; at a vertex, its polar map), in the tangent frame of the anchor's triangle (x along its
+first edge, rotated by the placement's angle). A Bézier segment of the drawing is carried over as
+the de Casteljau curve on the surface of its mapped control points (Definition 2), with the
+chosen geodesic: so curved paths stay curved and lines are geodesics, rather than projected
+samples. On a plane the map is an isometry and the drawing comes back as it was.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..decasteljau import bezier
+from ..errors import ManifoldError
+from .curves import geodesic_function
+
+
+@dataclass
+class Placement:
+    """Where a drawing goes: 2D point `origin` of the drawing sits at the anchor, the drawing
+    turned by `rotation` (radians, counter-clockwise about the normal) and scaled by `scale`."""
+    origin: tuple = (0.0, 0.0)
+    rotation: float = 0.0
+    scale: float = 1.0
+
+
+def tangent_vectors(surface, anchor, points, placement):
+    """The tangent vectors (k, 3) at the anchor (4,) of 2D points (k, 2) under the placement."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2) - np.asarray(placement.origin, dtype=np.float64)
+    if not placement.scale > 0:
+        raise ManifoldError(f"drawing: the scale must be positive (got {placement.scale})")
+    angles = np.arctan2(points[:, 1], points[:, 0]) + placement.rotation
+    lengths = placement.scale * np.hypot(points[:, 0], points[:, 1])
+    return surface.tangent_directions(anchor, angles) * lengths[:, None]
+
+
+def map_points(surface, anchor, points, placement=Placement()):
+    """Surface points (k, 4): exp at the anchor of the placed 2D points (k, 2)."""
+    anchor = surface.check(np.asarray(anchor, dtype=np.float64), "anchor")
+    vectors = tangent_vectors(surface, anchor, points, placement)
+    return surface.exp(np.broadcast_to(anchor, (len(vectors), 4)), vectors)
+
+
+def map_drawing(surface, anchor, strokes, placement=Placement(), geodesic="SHORTEST", samples=16):
+    """Each stroke (svg_paths.Stroke) as a polyline of surface points (m, 4): its segments'
+    control points mapped, each segment then evaluated as a de Casteljau curve on the surface at
+    `samples` parameters (junctions not repeated). Returns [(points, closed)]."""
+    if samples < 2:
+        raise ManifoldError(f"drawing: need at least 2 samples per segment, got {samples}")
+    phi = geodesic_function(surface, geodesic)
+    t = np.linspace(0.0, 1.0, int(samples))
+    out = []
+    for stroke in strokes:
+        parts = []
+        for segment in stroke.segments:
+            controls = map_points(surface, anchor, segment, placement)
+            curve = bezier(phi, controls, t)
+            parts.append(curve if not parts else curve[1:])
+        out.append((np.concatenate(parts), stroke.closed))
+    return out
