@@ -2,10 +2,12 @@
 
 import bpy
 
-from . import control_edits, cutting, draw_tool, edit_tool, freeze, live, mesh_curves, sphere_curves, surfaces
+from . import (control_edits, cutting, draw_tool, drawings, edit_tool, freeze, live, mesh_curves, sphere_curves,
+               surfaces)
 
 classes = (sphere_curves.classes + mesh_curves.classes + draw_tool.classes + edit_tool.classes + control_edits.classes
-           + freeze.classes + live.classes + surfaces.classes + cutting.classes)
+           + freeze.classes + live.classes + surfaces.classes + cutting.classes
+           + drawings.classes)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 HANDLERS = (surfaces.follow_sources, live.follow_meshes)
 #: Undo, redo and file loading change the curves under the worker thread: its results are dropped.

@@ -13,8 +13,9 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
 from .. import manifolds
 from ..manifolds.mesh import bands
-from ..manifolds.mesh.cut import cut_curve
-from .curve_state import active_mesh_curve, bind_controls, checked_options, evaluate, mesh_gone, stored_controls
+from ..manifolds.mesh.cut import cut_curves
+from .curve_state import (active_mesh_curve, bind_controls, checked_options, evaluate, is_live, mesh_gone,
+                          stored_controls)
 from .cut_writing import read_polygons, write_cut
 from .live import WORKER
 from .mesh_reading import read_geometry, shape_for
@@ -28,6 +29,10 @@ FALLOFF_ITEMS = (
 #: How far the evaluated mesh may be from the mesh itself (relative to its size) for the curve on
 #: it to be cut into the mesh.
 SAME_SHAPE = 1e-6
+#: How far a drawing's points may be from its mesh (relative to its size; they are float32).
+ON_SURFACE = 1e-5
+#: The custom property that marks a curve object as a drawing on its parent mesh.
+DRAWING = "manifold_bezier_drawing"
 
 
 def curve_on_surface(context, obj):
@@ -43,6 +48,35 @@ def curve_on_surface(context, obj):
         controls = bind_controls(shape, stored_controls(settings))
         _, points, _ = evaluate(shape.surface, controls, options)
     return shape, points, bool(options.cyclic)
+
+
+def drawing_on_surface(context, obj):
+    """(the mesh's Shape, [(surface points (k, 4), closed)] per spline) of a drawing made by SVG
+    Drawing on Mesh: its points bound to the surface they were drawn on."""
+    geometry = read_geometry(obj.parent, context.evaluated_depsgraph_get())
+    matrix = np.array(obj.matrix_world)
+    strokes = []
+    with WORKER.engine():
+        shape = shape_for(geometry)
+        for spline in obj.data.splines:
+            flat = np.empty(4 * len(spline.points))
+            spline.points.foreach_get("co", flat)
+            world = flat.reshape(-1, 4)[:, :3] @ matrix[:3, :3].T + matrix[:3, 3]
+            points, gaps = shape.surface.closest_points(geometry.from_world(world))
+            if gaps.max(initial=0.0) > ON_SURFACE * shape.surface.scale:
+                raise manifolds.ManifoldError(f"{obj.name}: the drawing no longer lies on {obj.parent.name} (moved, or "
+                                              "the mesh changed): draw it again")
+            if len(points) >= 2:
+                strokes.append((points, bool(spline.use_cyclic_u)))
+    if not strokes:
+        raise manifolds.ManifoldError(f"{obj.name}: the drawing has no strokes")
+    return shape, strokes
+
+
+def is_drawing(obj):
+    """Whether an object is a drawing made by SVG Drawing on Mesh, still on a mesh."""
+    return (obj is not None and obj.type == 'CURVE' and bool(obj.get(DRAWING))
+            and obj.parent is not None and obj.parent.type == 'MESH')
 
 
 def check_same_mesh(mesh_obj, geometry):
@@ -96,11 +130,20 @@ class CurveOnMeshOperator:
         return obj is not None and obj.manifold_bezier.mesh is not None and context.mode == 'OBJECT'
 
 
-class MBEZIER_OT_cut_curve_into_mesh(CurveOnMeshOperator, bpy.types.Operator):
+class CurveOrDrawingOperator(CurveOnMeshOperator):
+    """The active object is a curve on a mesh or a drawing on one, in Object Mode."""
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) or (is_drawing(context.active_object) and context.mode == 'OBJECT')
+
+
+class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator):
     bl_idname = "mbezier.cut_curve_into_mesh"
     bl_label = "Cut Curve into Mesh"
     bl_description = ("Insert the active curve into its mesh: new edges run exactly along it, the faces it crosses "
-                      "split, every attribute (UV maps, colours, vertex groups, shape keys, creases) carried over")
+                      "split, every attribute (UV maps, colours, vertex groups, shape keys, creases) carried over; "
+                      "or every stroke of a drawing made by SVG Drawing on Mesh")
     bl_options = {'REGISTER', 'UNDO'}
 
     mark_seam: BoolProperty(name="Seam", default=False, description="Mark the new edges as UV seams")
@@ -135,15 +178,20 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOnMeshOperator, bpy.types.Operator):
         layout.prop(self, "region_group")
 
     def execute(self, context):
-        obj = active_mesh_curve(context)
-        mesh_obj = obj.manifold_bezier.mesh
+        obj = context.active_object
         try:
-            shape, points, closed = curve_on_surface(context, obj)
+            if is_live(obj):
+                mesh_obj = obj.manifold_bezier.mesh
+                shape, points, closed = curve_on_surface(context, obj)
+                curves = [(points, closed)]
+            else:
+                mesh_obj = obj.parent
+                shape, curves = drawing_on_surface(context, obj)
+            closed = len(curves) == 1 and curves[0][1]
             local = check_same_mesh(mesh_obj, shape.geometry)
             polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
             with WORKER.engine():
-                result = cut_curve(polygons, points, closed=closed, triangulated=self.triangulate,
-                                   surface=shape.surface)
+                result = cut_curves(polygons, curves, triangulated=self.triangulate, surface=shape.surface)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

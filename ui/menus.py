@@ -14,6 +14,7 @@ def draw_curve_add_menu(menu, context):
     layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
     layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
     layout.operator("mbezier.draw_on_mesh", icon='GREASEPENCIL')
+    layout.operator("mbezier.draw_svg_on_mesh", icon='FILE_IMAGE')
 
 
 def draw_vertex_menu(menu, context):

@@ -44,6 +44,7 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout = self.layout
         layout.operator("mbezier.draw_on_mesh", icon='GREASEPENCIL')
         layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
+        layout.operator("mbezier.draw_svg_on_mesh", icon='FILE_IMAGE')
         layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'

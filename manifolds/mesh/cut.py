@@ -25,7 +25,7 @@ from .constrained import COINCIDENT, arrange, triangulate
 from .merging import merge
 from .polygons import Interpolation, Polygons, _ranges
 from .surface import MeshSurface
-from .tracks import trace
+from .tracks import Track, trace
 
 #: A barycentric coordinate this small is 0: the point lies on the edge (or at the vertex).
 SNAP = 1e-12
@@ -44,7 +44,7 @@ class Cut:
     replaced (k,): the old faces the cut split or gave a corner, whose pieces are the new faces
     from `first_new_face` on; the old faces the cut missed come first, in their order.
     vertex_edge (N, 2): for each new vertex (index V + i) the old vertices of the edge it lies on,
-    or −1, −1 inside a face. chains: the vertices along the curve, one array per stretch
+    or −1, −1 inside a face. chains: the vertices along each curve, one array per curve
     (a closed curve's first vertex repeated at its end). edges (E, 2): the new mesh's edges along
     the curve. region: for a closed curve, the new faces on its left (counter-clockwise round
     it, seen along the normals), or None."""
@@ -64,21 +64,27 @@ class Cut:
         return len(self.vertices) - len(self.vertex_edge)
 
 
-def cut(polygons, surface, track, triangulated=False):
-    """Cut `track` (a Track on `surface`, the MeshSurface made from `polygons`) into the mesh.
-    `triangulated`: leave the split faces as triangles instead of merging them into polygons."""
+def cut(polygons, surface, tracks, triangulated=False):
+    """Cut `tracks` (a Track on `surface`, the MeshSurface made from `polygons`, or a list of
+    them: the strokes of a drawing, which may cross) into the mesh. `triangulated`: leave the split
+    faces as triangles instead of merging them into polygons."""
     if len(surface.input_vertex) != len(polygons.vertices):
         raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
                             f"this one has {len(polygons.vertices)}")
+    tracks = [tracks] if isinstance(tracks, Track) else list(tracks)
+    if not tracks:
+        raise ManifoldError("cut: no curves")
     points = _Points(polygons, surface)
-    triangles, starts, ends = track.segments(surface)
-    node_ids = []                                       # per piece: (global id at start, at end)
-    for t, a, b in zip(triangles.tolist(), starts, ends):
-        node_ids.append((points.add(t, a), points.add(t, b)))
+    stroke_pieces = []                                  # per track: (triangles, ids at start and end of each piece)
+    for track in tracks:
+        triangles, starts, ends = track.segments(surface)
+        ids = [(points.add(t, a), points.add(t, b)) for t, a, b in zip(triangles.tolist(), starts, ends)]
+        stroke_pieces.append((triangles.tolist(), ids))
     pieces = {}                                         # triangle → [(global id, global id)]
-    for t, (a, b) in zip(triangles.tolist(), node_ids):
-        if a != b:
-            pieces.setdefault(t, []).append((a, b))
+    for triangles, ids in stroke_pieces:
+        for t, (a, b) in zip(triangles, ids):
+            if a != b and (a, b) not in pieces.get(t, []):
+                pieces.setdefault(t, []).append((a, b))
     atoms, cut_edges, chain_of_piece = {}, set(), {}
     for t in sorted(set(points.local) | set(pieces)):
         atoms[t], runs = _split_triangle(points, t, pieces.get(t, []))
@@ -86,12 +92,11 @@ def cut(polygons, surface, track, triangulated=False):
             chain_of_piece[(t, a, b)] = run
             for u, v in zip(run[:-1], run[1:]):
                 cut_edges.add((min(u, v), max(u, v)))
-    chains = _chains(triangles.tolist(), node_ids, chain_of_piece, track.closed)
+    chains = [_chain(triangles, ids, chain_of_piece) for triangles, ids in stroke_pieces]
     result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated)
-    chains = result.chains
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
-    if track.closed:
-        result.region = _left_of(result.polygons, chains, cut_edges)
+    if len(tracks) == 1 and tracks[0].closed:
+        result.region = _left_of(result.polygons, result.chains, cut_edges)
     return result
 
 
@@ -227,15 +232,15 @@ def _split_triangle(points, t, pieces):
     return [tuple(ids[i] for i in triangle) for triangle in local], out_runs
 
 
-def _chains(triangles, node_ids, runs, closed):
-    """The vertices along the curve, piece after piece, as stretches."""
+def _chain(triangles, node_ids, runs):
+    """The vertices along one curve, piece after piece."""
     chain = []
     for t, (a, b) in zip(triangles, node_ids):
         run = runs.get((t, a, b), [a, b]) if a != b else [a]
         for v in run:
             if not chain or chain[-1] != v:
                 chain.append(v)
-    return [np.array(chain, dtype=np.int64)]
+    return np.array(chain, dtype=np.int64)
 
 
 def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
@@ -430,8 +435,13 @@ def cut_curve(polygons, points, closed=False, triangulated=False, surface=None):
     """Cut the curve through surface points `points` (k, 4) into the polygon mesh (`surface`: its
     MeshSurface, made from `polygons` when not given): consecutive samples are joined along the
     surface as in tracks.trace."""
-    from .surface import MeshSurface
-    from .tracks import trace
+    return cut_curves(polygons, [(points, closed)], triangulated, surface)
+
+
+def cut_curves(polygons, curves, triangulated=False, surface=None):
+    """Cut several curves, [(surface points (k, 4), closed)], into the mesh at once (they may
+    cross: their crossings become vertices of both)."""
     if surface is None:
         surface = MeshSurface(polygons.vertices, polygons.faces())
-    return cut(polygons, surface, trace(surface, points, closed=closed), triangulated=triangulated)
+    tracks = [trace(surface, points, closed=closed, name=f"curve {i}") for i, (points, closed) in enumerate(curves)]
+    return cut(polygons, surface, tracks, triangulated=triangulated)

@@ -61,3 +61,16 @@ def map_drawing(surface, anchor, strokes, placement=Placement(), geodesic="SHORT
             parts.append(curve if not parts else curve[1:])
         out.append((np.concatenate(parts), stroke.closed))
     return out
+
+
+def angle_of(surface, anchor, direction):
+    """The angle (radians) of a 3D direction (3,), projected onto the anchor's triangle, from
+    that triangle's first edge: the rotation that puts a drawing's x axis along the direction.
+    A direction along the normal has no projection: an error."""
+    anchor = surface.check(np.asarray(anchor, dtype=np.float64), "anchor")
+    along, across = surface.tangent_directions(anchor, np.array([0.0, np.pi / 2]))
+    direction = np.asarray(direction, dtype=np.float64)
+    x, y = float(direction @ along), float(direction @ across)
+    if np.hypot(x, y) <= 1e-9 * max(np.linalg.norm(direction), 1e-300):
+        raise ManifoldError("drawing: the direction is along the surface's normal at the anchor")
+    return float(np.arctan2(y, x))

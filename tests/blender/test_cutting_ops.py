@@ -2,6 +2,8 @@
 unchanged, UV area unchanged, the new edges marked as asked, closed curves' regions, undo in one
 step, and band distances against the plane's closed form."""
 
+import math
+
 import bmesh
 import bpy
 import numpy as np
@@ -262,3 +264,55 @@ def test_the_pieces_of_a_split_edge_keep_its_flags(torus):
     mesh.edges.foreach_get("use_edge_sharp", after)
     assert abs(edge_lengths(mesh, after) - length) < 1e-5 * length     # split sharp edges are sharp in pieces
     assert "Cut" not in mesh.attributes
+
+
+def test_an_svg_square_drawn_on_a_plane_is_the_square(scene, tmp_path):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=4.0)
+    grid = bpy.context.active_object
+    svg = tmp_path / "square.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 H 1 V 1 H 0 Z"/>'
+                   '<circle cx="0.5" cy="0.5" r="0.25"/></svg>')
+    bpy.context.scene.cursor.location = (0.3, 0.2, 0.0)
+    assert bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=str(svg), size=1.0) == {'FINISHED'}
+    drawing = bpy.context.active_object
+    assert drawing.parent == grid and len(drawing.data.splines) == 2
+    bpy.context.view_layer.update()
+    matrix = np.array(drawing.matrix_world)
+    square, circle = (np.array([matrix[:3, :3] @ p.co[:3] + matrix[:3, 3] for p in s.points])
+                      for s in drawing.data.splines)
+    centre = np.array([0.3, 0.2, 0.0])
+    corners = [square[np.argmin(np.linalg.norm(square - (centre + c), axis=1))] - centre
+               for c in ([0.5, 0.5, 0], [-0.5, 0.5, 0], [0.5, -0.5, 0], [-0.5, -0.5, 0])]
+    assert np.allclose(corners, [[0.5, 0.5, 0], [-0.5, 0.5, 0], [0.5, -0.5, 0], [-0.5, -0.5, 0]], atol=1e-5)
+    offsets = square - centre
+    assert np.all(np.isclose(np.abs(offsets[:, :2]).max(axis=1), 0.5, atol=1e-5))   # on the square's sides
+    assert np.abs(np.linalg.norm(circle - centre, axis=1) - 0.25).max() < 0.25 * 3e-4 + 1e-5
+
+
+def test_svg_drawing_errors(scene, tmp_path):
+    bpy.ops.mesh.primitive_grid_add()
+    bad = tmp_path / "bad.svg"
+    bad.write_text("not svg")
+    with pytest.raises(RuntimeError, match="not an SVG"):
+        bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=str(bad))
+    with pytest.raises(RuntimeError, match="No such file"):
+        bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=str(tmp_path / "missing.svg"))
+
+
+def test_a_drawing_is_cut_in_stroke_by_stroke(scene, tmp_path):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=4.0)
+    grid = bpy.context.active_object
+    svg = tmp_path / "cross.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 H 1 V 1 H 0 Z"/>'
+                   '<path d="M -0.2 0.3 L 1.2 0.6"/></svg>')
+    bpy.context.scene.cursor.location = (0.13, 0.07, 0.0)
+    assert bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=str(svg), size=1.4, samples=4) == {'FINISHED'}
+    faces = len(grid.data.polygons)
+    assert cut() == {'FINISHED'}
+    mesh = grid.data
+    flags = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.attributes["Cut"].data.foreach_get("value", flags)
+    square = 4 * 1.0                                  # size 1.4 is the drawing's longer side: the line's
+    line = 1.0 * math.hypot(1.4, 0.3)
+    assert abs(edge_lengths(mesh, flags) - (square + line)) < 1e-4
+    assert len(mesh.polygons) > faces and manifold(mesh)

@@ -9,7 +9,7 @@ import pytest
 
 from manifolds.errors import ManifoldError
 from manifolds.mesh import MeshSurface
-from manifolds.mesh.drawings import Placement, map_drawing, map_points
+from manifolds.mesh.drawings import Placement, angle_of, map_drawing, map_points
 from manifolds.svg_paths import arc_segments, bounds, parse_path, read_svg
 from meshes import icosphere
 
@@ -130,3 +130,14 @@ def test_bad_placements_are_errors():
         map_points(surface, anchor, [[1, 0]], Placement(scale=0.0))
     with pytest.raises(ManifoldError, match="samples"):
         map_drawing(surface, anchor, parse_path("M 0 0 L 1 0"), samples=1)
+
+
+def test_angle_of_a_direction_turns_the_drawing_onto_it():
+    surface = plane()
+    anchor = surface.closest_points(np.array([[0.4, 0.3, 0.0]]))[0][0]
+    direction = np.array([np.cos(0.7), np.sin(0.7), 0.3])
+    rotation = angle_of(surface, anchor, direction)
+    end = surface.positions(map_points(surface, anchor, [[1.0, 0.0]], Placement(rotation=rotation)))[0]
+    assert np.allclose(end - surface.positions(anchor), [np.cos(0.7), np.sin(0.7), 0.0], atol=1e-9)
+    with pytest.raises(ManifoldError, match="normal"):
+        angle_of(surface, anchor, [0, 0, 1])

@@ -9,7 +9,7 @@ import pytest
 
 from manifolds.errors import ManifoldError
 from manifolds.mesh import MeshSurface
-from manifolds.mesh.cut import cut, cut_curve
+from manifolds.mesh.cut import cut, cut_curve, cut_curves
 from manifolds.mesh.polygons import Polygons
 from manifolds.mesh.tracks import trace
 from meshes import bumpy_patch, icosphere, torus
@@ -207,3 +207,25 @@ def test_cut_needs_the_surface_of_this_mesh():
     points, _ = surface.closest_points(np.array([[0.1, 0.1, 0.0], [0.9, 0.8, 0.0]]))
     with pytest.raises(ManifoldError, match="surface"):
         cut(polygons, surface, trace(surface, points))
+
+
+def test_crossing_curves_cut_at_once_share_their_crossing():
+    vertices, faces = grid(8)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    first, _ = surface.closest_points(np.array([[0.0, 0.53, 0.0], [1.0, 0.47, 0.0]]))
+    second, _ = surface.closest_points(np.array([[0.41, 0.0, 0.0], [0.6, 1.0, 0.0]]))
+    loop, _ = surface.closest_points(np.array([[0.2, 0.2, 0], [0.8, 0.25, 0], [0.7, 0.8, 0], [0.3, 0.7, 0]]))
+    result = cut_curves(polygons, [(first, False), (second, False), (loop, True)], surface=surface)
+    assert len(result.chains) == 3 and result.region is None
+    shared = set(result.chains[0].tolist()) & set(result.chains[1].tolist())
+    assert len(shared) == 1                                                       # one vertex where they cross
+    crossing = result.polygons.vertices[shared.pop()]
+    tracks = [trace(surface, points, closed=closed) for points, closed in ((first, False), (second, False))]
+    for track in tracks:
+        assert distance_to_pieces(surface, track, crossing[None])[0] < ON_CURVE
+    assert len(set(result.chains[0].tolist()) & set(result.chains[2].tolist())) == 2   # the line crosses the loop twice
+    assert max(directed_edges(result.polygons).values()) == 1
+    triangulated = cut_curves(polygons, [(first, False), (second, False), (loop, True)], triangulated=True,
+                              surface=surface)
+    again = MeshSurface(triangulated.polygons.vertices, fan_triangles(triangulated.polygons))
+    assert abs(again.area.sum() - 1.0) < AREA
