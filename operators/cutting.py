@@ -26,9 +26,6 @@ FALLOFF_ITEMS = (
     ('SPHERE', "Sphere", "A rounded profile: flat on the curve, steep near the radius"),
     ('CONSTANT', "Constant", "1 everywhere within the radius"),
 )
-#: How far the evaluated mesh may be from the mesh itself (relative to its size) for the curve on
-#: it to be cut into the mesh.
-SAME_SHAPE = 1e-6
 #: How far a drawing's points may be from its mesh (relative to its size; they are float32).
 ON_SURFACE = 1e-5
 #: The custom property that marks a curve object as a drawing on its parent mesh.
@@ -80,19 +77,19 @@ def is_drawing(obj):
 
 
 def check_same_mesh(mesh_obj, geometry):
-    """The cut goes into the mesh itself: its modifiers must leave the surface the curve lies on
-    as the mesh has it."""
+    """The cut goes into the mesh itself: the surface the curve lies on must be the mesh's own
+    faces (modifiers and shape keys may move them, not renumber or add any). Returns the mesh's
+    own vertex positions (V, 3), which the new vertices are mixed from: a cut on a deformed
+    surface lands at the same places of the mesh's faces."""
     mesh = mesh_obj.data
     local = np.empty(3 * len(mesh.vertices))
     mesh.vertices.foreach_get("co", local)
-    local = local.reshape(-1, 3)
-    shown = geometry.to_local(geometry.vertices)
-    if (len(shown) != len(local) or int(geometry.polygons.max(initial=-1)) + 1 != len(mesh.polygons)
-            or np.abs(shown - local).max() > SAME_SHAPE * max(float(np.ptp(local, axis=0).max()), 1e-30)):
+    if (geometry.renumbered_by is not None or len(geometry.vertices) != len(mesh.vertices)
+            or int(geometry.polygons.max(initial=-1)) + 1 != len(mesh.polygons)):
         raise manifolds.ManifoldError(
-            f"{mesh_obj.name}: its modifiers change its surface, and the cut goes into the mesh itself; apply them "
-            "or turn them off in the viewport first")
-    return local
+            f"{mesh_obj.name}: its modifiers change its faces (they add, remove or renumber them), and the cut goes "
+            "into the mesh itself; apply them or turn them off in the viewport first")
+    return local.reshape(-1, 3)
 
 
 def edge_flags(mesh, edges, name, value=True):

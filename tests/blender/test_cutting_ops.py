@@ -9,6 +9,8 @@ import bpy
 import numpy as np
 import pytest
 
+from manifolds.mesh import MeshSurface
+from manifolds.mesh.tracks import trace
 from scene_helpers import add_empties
 
 #: UV area: a sum of shoelace areas of the same regions, cut into pieces: rounding only (float32
@@ -57,6 +59,7 @@ def torus(scene):
         group.add([i], float(rng.uniform()), 'REPLACE')
     obj.shape_key_add(name="Basis")
     key = obj.shape_key_add(name="Puff")
+    key.value = 0.0                                   # Blender 5 starts new keys at 1
     co = np.empty(3 * count)
     key.data.foreach_get("co", co)
     key.data.foreach_set("co", co + 0.05 * rng.normal(size=3 * count))
@@ -198,15 +201,52 @@ def test_undo_restores_the_mesh_exactly(torus, undo):
         assert np.array_equal(restored[name], values), name
 
 
-def test_a_shape_changing_modifier_is_an_error(torus):
+def test_a_modifier_that_adds_faces_is_an_error(torus):
     curve = live_curve(torus, ring(3, span=np.pi), samples=16)
-    torus.modifiers.new("Bend", 'SIMPLE_DEFORM').deform_axis = 'Z'
+    torus.modifiers.new("Subdivision", 'SUBSURF')
     bpy.context.view_layer.update()
     activate(curve)
     faces = len(torus.data.polygons)
-    with pytest.raises(RuntimeError, match="modifiers change its surface"):
+    with pytest.raises(RuntimeError, match="modifiers change its faces"):
         cut()
     assert len(torus.data.polygons) == faces
+
+
+def test_a_cut_on_a_deformed_surface_lands_on_the_curve_there(torus):
+    """With a shape key at work the curve lies on the deformed surface; the cut goes into the
+    mesh's faces at the same places, so the deformed new vertices lie on the curve."""
+    torus.data.shape_keys.key_blocks["Puff"].value = 1.0
+    bpy.context.view_layer.update()
+    curve = live_curve(torus, ring(3, span=np.pi), samples=24)
+    surface = evaluated_surface(torus)                            # the deformed surface, before the cut
+    curve_world = np.array([curve.matrix_world @ p.co.xyz for p in curve.data.splines[0].points])
+    samples, gaps = surface.closest_points(curve_world)
+    assert gaps.max() < 1e-5
+    triangles, starts, ends = trace(surface, samples).segments(surface)
+    corners = surface.vertices[surface.triangles[triangles]]
+    a, b = np.einsum("ni,nij->nj", starts, corners), np.einsum("ni,nij->nj", ends, corners)
+    old = len(torus.data.vertices)
+    assert cut() == {'FINISHED'}
+    bpy.context.view_layer.update()
+    evaluated = torus.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    shown = np.array([v.co[:] for v in evaluated.data.vertices[old:]])    # the torus sits at the origin
+    s = np.clip(np.einsum("kij,ij->ki", shown[:, None] - a, b - a) / np.maximum(np.einsum("ij,ij->i", b - a, b - a),
+                                                                               1e-30), 0, 1)
+    off = np.linalg.norm(a + s[..., None] * (b - a) - shown[:, None], axis=2).min(axis=1)
+    assert len(shown) > 0 and off.max() < 1e-5                   # float32 positions
+
+
+def evaluated_surface(obj):
+    """An independent MeshSurface of the object's evaluated mesh (its loop triangles)."""
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    mesh.calc_loop_triangles()
+    vertices = np.empty(len(mesh.vertices) * 3)
+    mesh.vertices.foreach_get("co", vertices)
+    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
+    mesh.loop_triangles.foreach_get("vertices", triangles)
+    evaluated.to_mesh_clear()
+    return MeshSurface(vertices.reshape(-1, 3), triangles=triangles.reshape(-1, 3))
 
 
 def test_band_on_a_plane_is_the_distance_to_the_segment(scene):
