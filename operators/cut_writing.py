@@ -39,12 +39,16 @@ def read_polygons(mesh, vertices=None):
     return Polygons(np.asarray(vertices, dtype=np.float64).reshape(-1, 3), start, total, corner)
 
 
+#: Attributes the mesh's topology is, written by BMesh itself.
+TOPOLOGY = {"position", ".corner_vert", ".corner_edge", ".edge_verts"}
+
+
 def carried_attributes(mesh):
     """(name, domain, data type) of the point, corner and face attributes a cut carries over:
-    every one of a type it can mix or pick, but the positions and Blender's internal ones."""
+    every one of a type it can mix or pick, Blender's internal ones too (face sets, hiding, UV
+    pins), but the topology's own."""
     return [(a.name, a.domain, a.data_type) for a in mesh.attributes
-            if a.domain in ('POINT', 'CORNER', 'FACE') and a.data_type in FIELD and a.name != "position"
-            and not a.name.startswith(".")]
+            if a.domain in ('POINT', 'CORNER', 'FACE') and a.data_type in FIELD and a.name not in TOPOLOGY]
 
 
 def read_attribute(mesh, name, data_type):

@@ -28,6 +28,8 @@ FALLOFF_ITEMS = (
 )
 #: How far a drawing's points may be from its mesh (relative to its size; they are float32).
 ON_SURFACE = 1e-5
+#: Blender's attribute of sculpt face sets.
+FACE_SETS = ".sculpt_face_set"
 #: The custom property that marks a curve object as a drawing on its parent mesh.
 DRAWING = "manifold_bezier_drawing"
 
@@ -160,6 +162,9 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
     region_group: StringProperty(name="Region Group", default="",
                                  description="A closed curve: put the vertices inside it in this vertex group "
                                              "(empty: none)")
+    face_set: BoolProperty(name="Face Set", default=False,
+                           description="A closed curve: make the faces inside it a face set of their own (for "
+                                       "sculpting)")
 
     def draw(self, context):
         layout = self.layout
@@ -173,6 +178,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         layout.prop(self, "split")
         layout.prop(self, "select")
         layout.prop(self, "region_group")
+        layout.prop(self, "face_set")
 
     def execute(self, context):
         obj = context.active_object
@@ -241,6 +247,12 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         if self.region_group and len(region):
             inside = np.unique(result.polygons.loop_vertex[np.isin(result.polygons.loop_face, region)])
             vertex_group(mesh_obj, self.region_group, inside, np.ones(len(inside)))
+        if self.face_set and len(region):
+            sets = attribute(mesh, FACE_SETS, 'FACE', 'INT')
+            values = np.zeros(len(mesh.polygons), dtype=np.int32)
+            sets.data.foreach_get("value", values)
+            values[region] = max(int(values.max(initial=0)), 1) + 1     # 1 is the set of faces without one
+            sets.data.foreach_set("value", values)
         mesh.update()
 
 

@@ -167,6 +167,28 @@ def test_a_closed_cut_selects_its_region_and_fills_a_group(torus):
     assert 0 < len(members) < 0.2 * len(mesh.vertices)
 
 
+def sector(points, count=8):
+    """Which of `count` sectors round the torus's axis each point is in (their borders are edges
+    of the torus, so every face and every piece of one lies in one sector)."""
+    angle = np.mod(np.arctan2(points[:, 1], points[:, 0]), 2 * np.pi)
+    return (np.floor(angle / (2 * np.pi / count) + 1e-6) % count).astype(np.int32) + 1
+
+
+def test_a_closed_cut_makes_a_face_set_and_keeps_the_others(torus):
+    mesh = torus.data
+    sets = mesh.attributes.new(".sculpt_face_set", 'INT', 'FACE')
+    sets.data.foreach_set("value", sector(np.array([p.center[:] for p in mesh.polygons])))
+    live_curve(torus, loop_round(), samples=32, cyclic=True)
+    assert cut(face_set=True) == {'FINISHED'}
+    values = np.zeros(len(mesh.polygons), dtype=np.int32)
+    mesh.attributes[".sculpt_face_set"].data.foreach_get("value", values)
+    selected = np.zeros(len(mesh.polygons), dtype=bool)
+    mesh.polygons.foreach_get("select", selected)
+    assert selected.any() and np.all(values[selected] == 9) and not np.any(values[~selected] == 9)
+    centres = np.array([p.center[:] for p in mesh.polygons])
+    assert np.array_equal(values[~selected], sector(centres[~selected]))     # every other face keeps its set
+
+
 def test_a_loop_that_bounds_nothing_says_so(torus):
     live_curve(torus, ring(4, radius=1.0, height=0.35), samples=32, cyclic=True)
     faces = len(torus.data.polygons)
