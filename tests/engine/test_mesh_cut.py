@@ -229,3 +229,27 @@ def test_crossing_curves_cut_at_once_share_their_crossing():
                               surface=surface)
     again = MeshSurface(triangulated.polygons.vertices, fan_triangles(triangulated.polygons))
     assert abs(again.area.sum() - 1.0) < AREA
+
+
+@pytest.mark.parametrize("name", ["bunny10k_textured.obj", "nut.ply"])
+def test_cuts_on_real_meshes_keep_them_manifold_and_whole(name):
+    """A scan and a CAD model (slivers, flat regions, boundaries): closed and open curves of a few
+    samples, each cut merged and triangulated."""
+    from real_data import load
+    vertices, faces = load(name)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    main = np.flatnonzero(surface.component == np.bincount(surface.component).argmax())
+    rng = np.random.default_rng(21)
+    for closed in (False, True):
+        start = surface.surface_points(rng.choice(main, 1), rng.dirichlet([1, 1, 1], 1))
+        near, _ = surface.closest_points(surface.positions(start) + 0.08 * surface.scale * rng.normal(size=(4, 3)))
+        points = np.concatenate([start, near[surface.component[near[:, 0].astype(int)] == surface.component[main[0]]]])
+        track = trace(surface, points, closed=closed)
+        merged, triangulated = cut(polygons, surface, track), cut(polygons, surface, track, triangulated=True)
+        for result in (merged, triangulated):
+            assert max(directed_edges(result.polygons).values()) == 1
+            assert np.array_equal(result.polygons.vertices[:len(vertices)], polygons.vertices)
+            chain = result.chains[0]
+            assert distance_to_pieces(surface, track, result.polygons.vertices[chain]).max() < ON_CURVE * surface.scale
+        again = MeshSurface(triangulated.polygons.vertices, fan_triangles(triangulated.polygons))
+        assert abs(again.area.sum() - surface.area.sum()) < AREA * surface.area.sum()
