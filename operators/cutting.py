@@ -157,6 +157,11 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                                           "polygons as the cut allows (quads stay quads)")
     split: BoolProperty(name="Split", default=False,
                         description="Split the mesh along the cut (the new edges become a boundary on each side)")
+    groove_width: FloatProperty(name="Groove Width", default=0.0, min=0.0, subtype='DISTANCE',
+                                description="Bevel the cut into a groove this wide, for panel lines (0: no groove)")
+    groove_depth: FloatProperty(name="Groove Depth", default=0.0, subtype='DISTANCE',
+                                description="How deep the groove's middle sinks along the surface's normals "
+                                            "(negative: a ridge)")
     select: BoolProperty(name="Select", default=True,
                          description="Select the new edges (a closed curve: the faces inside it)")
     region_group: StringProperty(name="Region Group", default="",
@@ -176,12 +181,18 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         layout.prop(self, "edge_attribute")
         layout.prop(self, "triangulate")
         layout.prop(self, "split")
+        column = layout.column(align=True)
+        column.prop(self, "groove_width")
+        column.prop(self, "groove_depth")
         layout.prop(self, "select")
         layout.prop(self, "region_group")
         layout.prop(self, "face_set")
 
     def execute(self, context):
         obj = context.active_object
+        if self.split and self.groove_width > 0:
+            self.report({'ERROR'}, "choose Split or a groove: a groove needs the mesh whole along the cut")
+            return {'CANCELLED'}
         try:
             if is_live(obj):
                 mesh_obj = obj.manifold_bezier.mesh
@@ -205,6 +216,8 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         self._mark(mesh_obj, edges, region, result, closed)
         if self.split and len(edges):
             _split(mesh_obj.data, edges)
+        if self.groove_width > 0 and len(edges):
+            _groove(mesh_obj.data, edges, self.groove_width, self.groove_depth)
         if bounds_nothing:
             self.report({'WARNING'}, f"Cut into {mesh_obj.name}: {len(edges)} edges along the curve; the closed curve "
                                      "bounds no region (the mesh is one piece on both sides of it), so none is "
@@ -272,6 +285,39 @@ def _split(mesh, edges):
         bm.from_mesh(mesh)
         bm.edges.ensure_lookup_table()
         bmesh.ops.split_edges(bm, edges=[bm.edges[int(e)] for e in edges])
+        bm.to_mesh(mesh)
+    finally:
+        bm.free()
+    mesh.update()
+
+
+def _groove(mesh, edges, width, depth):
+    """Bevel the edges into a strip `width` wide (two segments, so that a row of vertices stays on
+    the curve) and sink that row by `depth` along the surface's normals: a V-shaped panel line.
+    The strip's faces take their attributes from Blender's bevel."""
+    import bmesh
+    from mathutils.kdtree import KDTree
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        bm.edges.ensure_lookup_table()
+        chosen = [bm.edges[int(e)] for e in edges]
+        on_curve = {v.index for e in chosen for v in e.verts}
+        bm.verts.ensure_lookup_table()
+        bm.normal_update()
+        sink = {i: (bm.verts[i].co.copy(), bm.verts[i].normal.copy()) for i in on_curve}
+        made = bmesh.ops.bevel(bm, geom=chosen, offset=0.5 * width, offset_type='OFFSET', segments=2, profile=0.5,
+                               affect='EDGES', clamp_overlap=True)
+        tree = KDTree(len(sink))
+        normals = []
+        for k, (co, normal) in enumerate(sink.values()):
+            tree.insert(co, k)
+            normals.append(normal)
+        tree.balance()
+        for vert in made["verts"]:
+            _, k, gap = tree.find(vert.co)
+            if k is not None and gap <= 1e-4 * width:
+                vert.co -= depth * normals[k]
         bm.to_mesh(mesh)
     finally:
         bm.free()

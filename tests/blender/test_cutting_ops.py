@@ -378,3 +378,21 @@ def test_a_drawing_is_cut_in_stroke_by_stroke(scene, tmp_path):
     line = 1.0 * math.hypot(1.4, 0.3)
     assert abs(edge_lengths(mesh, flags) - (square + line)) < 1e-4
     assert len(mesh.polygons) > faces and manifold(mesh)
+
+
+def test_a_groove_sinks_along_the_curve(scene):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=2.0)
+    grid = bpy.context.active_object
+    a, b = np.array([-0.6, -0.13, 0.0]), np.array([0.7, 0.21, 0.0])
+    live_curve(grid, np.array([a, b]), samples=6)
+    assert cut(groove_width=0.04, groove_depth=0.01) == {'FINISHED'}
+    mesh = grid.data
+    co = np.array([v.co[:] for v in mesh.vertices])
+    s = np.clip((co - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+    off = np.linalg.norm((a + s[:, None] * (b - a) - co)[:, :2], axis=1)
+    sunk = co[:, 2] < -1e-6
+    assert sunk.sum() > 10 and np.allclose(co[sunk, 2], -0.01, atol=1e-6)     # the middle row, at the depth
+    assert off[sunk].max() < 1e-5                                             # on the curve
+    assert np.all(co[~sunk, 2] == 0) and manifold(mesh)
+    with pytest.raises(RuntimeError, match="Split or a groove"):
+        cut(groove_width=0.04, split=True)
