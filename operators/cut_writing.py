@@ -86,7 +86,12 @@ def write_cut(obj, result, local_positions):
             interpolation = result.vertices if domain == 'POINT' else result.loops
             new = interpolation(values) if data_type in MIXED else interpolation.nearest(values)
         field, _ = FIELD[data_type]
-        mesh.attributes[name].data.foreach_set(field, np.ascontiguousarray(new).ravel())
+        layer = mesh.attributes.get(name)
+        if layer is None:                   # BMesh leaves out a flag layer none of its elements has
+            if not np.any(new):
+                continue
+            layer = mesh.attributes.new(name, data_type, domain)
+        layer.data.foreach_set(field, np.ascontiguousarray(new).ravel())
     _write_shape_keys(mesh, keys, result)
     mesh.update()
     return _edge_indices(mesh, result.edges), (result.region if result.region is not None else np.zeros(0, int))

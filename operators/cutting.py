@@ -28,6 +28,10 @@ FALLOFF_ITEMS = (
 )
 #: How far a drawing's points may be from its mesh (relative to its size; they are float32).
 ON_SURFACE = 1e-5
+#: How far (relative to the mesh's size) a cut point on a face's inner diagonal may be off the
+#: line of its neighbours and still be dropped: Blender's positions are float32, whose rounding
+#: bends a geodesic across the diagonal of a flat quad by about this much.
+FLOAT32_DISSOLVE = 1e-6
 #: Blender's attribute of sculpt face sets.
 FACE_SETS = ".sculpt_face_set"
 #: The custom property that marks a curve object as a drawing on its parent mesh.
@@ -205,7 +209,8 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
             local = check_same_mesh(mesh_obj, shape.geometry)
             polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
             with WORKER.engine():
-                result = cut_curves(polygons, curves, triangulated=self.triangulate, surface=shape.surface)
+                result = cut_curves(polygons, curves, triangulated=self.triangulate, surface=shape.surface,
+                                    dissolve=FLOAT32_DISSOLVE)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

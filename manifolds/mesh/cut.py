@@ -29,8 +29,13 @@ from .tracks import Track, trace
 
 #: A barycentric coordinate this small is 0: the point lies on the edge (or at the vertex).
 SNAP = 1e-12
+#: A corner whose two edges turn by less than this (the sine of the angle) is as good as straight:
+#: a merged polygon has none (Blender's tessellation, in float32, would clip it as a sliver of no
+#: area from both sides), but at a cut point on a diagonal inside its old face that is dropped.
+NEARLY_STRAIGHT = 1e-5
 #: A cut point on a diagonal inside an old face this close (relative to the mesh's size) to the
-#: line of its neighbours along the cut is dropped: the cut goes straight on there.
+#: line of its neighbours along the cut is dropped: the cut goes straight on there. Float32 input
+#: (Blender's) bends its geodesics by rounding at such diagonals: its callers pass more.
 DISSOLVE = 1e-12
 
 
@@ -64,10 +69,12 @@ class Cut:
         return len(self.vertices) - len(self.vertex_edge)
 
 
-def cut(polygons, surface, tracks, triangulated=False):
+def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE):
     """Cut `tracks` (a Track on `surface`, the MeshSurface made from `polygons`, or a list of
     them: the strokes of a drawing, which may cross) into the mesh. `triangulated`: leave the split
-    faces as triangles instead of merging them into polygons."""
+    faces as triangles instead of merging them into polygons. `dissolve`: how far (relative to the
+    mesh's size) a cut point on a face's inner diagonal may be off the line of its neighbours
+    along the cut and still be dropped."""
     if len(surface.input_vertex) != len(polygons.vertices):
         raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
                             f"this one has {len(polygons.vertices)}")
@@ -93,7 +100,7 @@ def cut(polygons, surface, tracks, triangulated=False):
             for u, v in zip(run[:-1], run[1:]):
                 cut_edges.add((min(u, v), max(u, v)))
     chains = [_chain(triangles, ids, chain_of_piece) for triangles, ids in stroke_pieces]
-    result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated)
+    result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated, dissolve * surface.scale)
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
     if len(tracks) == 1 and tracks[0].closed:
         result.region = _left_of(result.polygons, result.chains, cut_edges)
@@ -243,13 +250,22 @@ def _chain(triangles, node_ids, runs):
     return np.array(chain, dtype=np.int64)
 
 
-def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
+def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated, dissolve):
     """The new mesh: old faces the cut missed, then the pieces of those it reached (cut_edges
     and chains updated where points are dissolved)."""
     old_count = points.old
     touched_triangles = np.array(sorted(atoms), dtype=np.int64)
     replaced = np.unique(surface.triangle_face[touched_triangles]) if len(atoms) else np.zeros(0, dtype=np.int64)
     on_cut = lambda u, v: (min(u, v), max(u, v)) in cut_edges
+    positions = np.concatenate([polygons.vertices, points.positions(polygons.vertices)])
+    inner = _on_inner_diagonals(points, surface)
+
+    def straight(u, w, v):
+        """Whether the corner at w, between u and v, is as good as straight (and not a point to
+        be dropped)."""
+        if w in inner and _off_line(positions[u], positions[w], positions[v]) <= dissolve:
+            return False
+        return _straight(positions[u], positions[w], positions[v])
     new_faces, face_source = [], []
     for face in replaced.tolist():
         face_atoms = []
@@ -259,11 +275,11 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated):
                 face_atoms.extend(atoms[t])
             else:
                 face_atoms.append(tuple(int(v) for v in points.corners(t)[1]))
-        pieces = [list(a) for a in face_atoms] if triangulated else merge(face_atoms, on_cut)[0]
+        pieces = [list(a) for a in face_atoms] if triangulated else merge(face_atoms, on_cut, straight)[0]
         new_faces.extend(pieces)
         face_source.extend([face] * len(pieces))
     if not triangulated:
-        new_faces, chains = _dissolve(points, surface, new_faces, chains, cut_edges)
+        new_faces, chains = _dissolve(points, surface, new_faces, chains, cut_edges, dissolve)
     # a face the cut only passed at a corner comes back as it was: not replaced
     same = [_same_loop(pieces, polygons.face(face).tolist()) for pieces, face in zip(new_faces, face_source)]
     alone = np.bincount(np.array(face_source, dtype=np.int64), minlength=polygons.face_count) == 1
@@ -331,6 +347,35 @@ def _in_face_order(surface):
     return found
 
 
+def _straight(a, b, c):
+    """Whether the corner at b, from a on to c, turns by less than NEARLY_STRAIGHT."""
+    first, second = b - a, c - b
+    scale = np.linalg.norm(first) * np.linalg.norm(second)
+    return bool(first @ second > 0 and np.linalg.norm(np.cross(first, second)) <= NEARLY_STRAIGHT * scale)
+
+
+def _off_line(a, b, c):
+    """How far b is from the segment a–c (infinite where it is not between them)."""
+    ac = c - a
+    length = float(ac @ ac)
+    s = float((b - a) @ ac) / length if length > 0 else -1.0
+    return float(np.linalg.norm(a + s * ac - b)) if 0.0 < s < 1.0 else np.inf
+
+
+def _on_inner_diagonals(points, surface):
+    """The new points on a diagonal inside an old face (an edge between two triangles of it)."""
+    twin, triangle_face = surface.topology.twin, surface.triangle_face
+    found = set()
+    for i, (t, bary) in enumerate(points.home):
+        zero = np.flatnonzero(bary == 0)
+        if len(zero) != 1:
+            continue
+        across = int(twin[3 * t + (int(zero[0]) + 1) % 3])
+        if across >= 0 and triangle_face[across // 3] == triangle_face[t]:
+            found.add(points.old + i)
+    return found
+
+
 def _same_loop(first, second):
     """Whether two vertex loops are the same up to where they start."""
     if len(first) != len(second) or not first:
@@ -342,7 +387,7 @@ def _same_loop(first, second):
     return second[k:] + second[:k] == list(first)
 
 
-def _dissolve(points, surface, faces, chains, cut_edges):
+def _dissolve(points, surface, faces, chains, cut_edges, tolerance):
     """Drop the new points where the cut crosses a diagonal inside an old face (one the face was
     fanned into triangles by, not one of its edges) straight on: on each side of the cut they are
     a corner between two cut edges in line, so a quad cut from edge to edge stays two quads.
@@ -376,10 +421,7 @@ def _dissolve(points, surface, faces, chains, cut_edges):
             continue
         if positions is None:
             positions = np.concatenate([points.polygons.vertices, points.positions(points.polygons.vertices)])
-        a, b, x = positions[u], positions[w], positions[p]
-        ab = b - a
-        off = np.linalg.norm(np.cross(ab, x - a)) / max(np.linalg.norm(ab), 1e-300)
-        if off <= DISSOLVE * surface.scale:
+        if _off_line(positions[u], positions[p], positions[w]) <= tolerance:
             drop.add(p)
     if not drop:
         return faces, chains
@@ -438,10 +480,10 @@ def cut_curve(polygons, points, closed=False, triangulated=False, surface=None):
     return cut_curves(polygons, [(points, closed)], triangulated, surface)
 
 
-def cut_curves(polygons, curves, triangulated=False, surface=None):
+def cut_curves(polygons, curves, triangulated=False, surface=None, dissolve=DISSOLVE):
     """Cut several curves, [(surface points (k, 4), closed)], into the mesh at once (they may
     cross: their crossings become vertices of both)."""
     if surface is None:
         surface = MeshSurface(polygons.vertices, polygons.faces())
     tracks = [trace(surface, points, closed=closed, name=f"curve {i}") for i, (points, closed) in enumerate(curves)]
-    return cut(polygons, surface, tracks, triangulated=triangulated)
+    return cut(polygons, surface, tracks, triangulated=triangulated, dissolve=dissolve)

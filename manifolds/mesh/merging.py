@@ -2,18 +2,22 @@
 as the cut allows, each a simple polygon.
 
 Two pieces merge across an edge they share unless the edge lies on the cut. A merge is kept only
-where the result is again a simple polygon (one boundary loop, no vertex twice): so a cut that
-ends inside a face leaves an extra edge from its end rather than a polygon with a slit, and a cut
-that goes round inside a single face leaves its inside as polygons of their own. A face the cut
-only touches at an edge comes back whole, with the new vertex on that edge.
+where the result is again a simple polygon (one boundary loop, no vertex twice) with no straight
+corner: so a cut that ends inside a face leaves an extra edge from its end rather than a polygon
+with a slit, a cut that goes round inside a single face leaves its inside as polygons of their
+own, and a face the cut only touches at an edge comes back in two pieces that meet at the new
+vertex on that edge (a polygon with the vertex as a straight corner would tessellate into a
+triangle of no area).
 """
 
 
-def merge(atoms, on_cut):
+def merge(atoms, on_cut, straight=None):
     """Polygons (lists of vertices, in the atoms' winding) from atoms (triangles as vertex
     triples, consistently wound, sharing edges by vertices), merged across every shared edge
-    for which `on_cut(u, v)` is False while they stay simple. Returns (the polygons, for each the
-    indices of the atoms it is made of)."""
+    for which `on_cut(u, v)` is False while they stay simple and, given `straight(u, v, w)`,
+    have no straight corner (v between u and w on one line: Blender's tessellation would clip it
+    as a triangle of no area, and the line's two sides would then share an edge). Returns (the
+    polygons, for each the indices of the atoms it is made of)."""
     left = {}
     for i, atom in enumerate(atoms):
         for k in range(3):
@@ -35,7 +39,7 @@ def merge(atoms, on_cut):
             a, b = root(left[(u, v)]), root(left[(v, u)])
             if a == b:
                 continue
-            joined = _join(loops[a], loops[b], u, v, on_cut)
+            joined = _join(loops[a], loops[b], u, v, on_cut, straight)
             if joined is None:
                 continue
             parent[b] = a
@@ -49,10 +53,10 @@ def merge(atoms, on_cut):
     return [loops[r] for r in order], [members[r] for r in order]
 
 
-def _join(first, second, u, v, on_cut):
+def _join(first, second, u, v, on_cut, straight=None):
     """The loop of two simple polygons joined across their shared edge u → v (of `first`; v → u
     of `second`), the other edges they share dissolved with it; None where the result is not
-    simple or would dissolve an edge of the cut."""
+    simple, would dissolve an edge of the cut, or has a straight corner."""
     i = first.index(u)
     path = first[i + 1:] + first[:i + 1]               # v … u
     j = second.index(u)
@@ -73,4 +77,8 @@ def _join(first, second, u, v, on_cut):
                 break
     if len(loop) < 3 or len(set(loop)) != len(loop):
         return None
+    if straight is not None:
+        n = len(loop)
+        if any(straight(loop[k - 1], loop[k], loop[(k + 1) % n]) for k in range(n)):
+            return None
     return loop

@@ -132,6 +132,7 @@ def test_cut_keeps_every_attribute_at_the_old_vertices(torus):
         assert np.array_equal(after[name][:old], before[name]), name
     assert abs(uv_area(torus) - area) < UV_AREA * abs(area)
     assert manifold(torus.data)
+    evaluated_surface(torus)          # Blender's tessellation of the new faces is a manifold surface too
     mesh = torus.data
     flags = np.zeros(len(mesh.edges), dtype=bool)
     mesh.attributes["Cut"].data.foreach_get("value", flags)
@@ -151,6 +152,27 @@ def loop_round(centre=(1.35, 0.0, 0.0), size=0.15, count=4):
     """Points round a spot on the torus's outer equator (a loop that bounds a small disc)."""
     angles = np.linspace(0, 2 * np.pi, count, endpoint=False)
     return np.array(centre) + size * np.stack([0 * angles, np.cos(angles), np.sin(angles)], axis=1)
+
+
+def test_a_smooth_mesh_stays_smooth_and_a_flat_one_flat(torus):
+    """BMesh drops flag layers no element has (sharp_face on a smooth mesh): nothing is lost."""
+    live_curve(torus, ring(3, span=np.pi), samples=16)
+    activate(torus)
+    bpy.ops.object.shade_smooth()
+    torus.data.polygons[0].use_smooth = False                     # one flat face, far from the cut
+    curve = [o for o in bpy.data.objects if o.type == 'CURVE'][0]
+    activate(curve)
+    assert cut() == {'FINISHED'}
+    smooth = np.zeros(len(torus.data.polygons), dtype=bool)
+    torus.data.polygons.foreach_get("use_smooth", smooth)
+    assert not smooth[0] and smooth[1:].all()
+    activate(torus)
+    bpy.ops.object.shade_smooth()
+    live_curve(torus, ring(3, span=np.pi, height=-0.225), samples=16)
+    assert cut() == {'FINISHED'}                  # a second curve into the cut mesh, every face smooth
+    smooth = np.zeros(len(torus.data.polygons), dtype=bool)
+    torus.data.polygons.foreach_get("use_smooth", smooth)
+    assert smooth.all() and manifold(torus.data)
 
 
 def test_a_closed_cut_selects_its_region_and_fills_a_group(torus):

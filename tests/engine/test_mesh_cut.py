@@ -112,6 +112,7 @@ def test_cut_runs_along_the_curve_and_keeps_the_mesh(meshes, name, seed, closed)
         assert not np.isin(kept, result.replaced).any()
         assert [new.face(f).tolist() for f in range(result.first_new_face)] == [polygons.face(f).tolist() for f in kept]
     assert merged.polygons.face_count <= triangulated.polygons.face_count
+    assert not straight_corners(merged)
 
 
 @pytest.mark.parametrize("name", list(MESHES))
@@ -163,16 +164,28 @@ def test_a_straight_cut_across_a_quad_grid_leaves_quads():
     assert len(result.edges) == 8
 
 
-def test_an_edge_point_gives_the_face_beyond_one_corner():
+def straight_corners(result):
+    """The corners of the new faces that are straight (v between its neighbours on one line)."""
+    found = []
+    vertices = result.polygons.vertices
+    for f in range(result.first_new_face, result.polygons.face_count):
+        face = result.polygons.face(f).tolist()
+        for k, v in enumerate(face):
+            a, b = vertices[v] - vertices[face[k - 1]], vertices[face[(k + 1) % len(face)]] - vertices[v]
+            if a @ b > 0 and np.linalg.norm(np.cross(a, b)) <= 1e-9 * np.linalg.norm(a) * np.linalg.norm(b):
+                found.append((f, v))
+    return found
+
+
+def test_an_edge_point_splits_the_face_beyond_at_it():
     vertices, faces = grid(4)
     polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
     ends, _ = surface.closest_points(np.array([[0.1, 0.1, 0.0], [0.1, 0.25, 0.0]]))   # ends on the edge y = 0.25
     result = cut_curve(polygons, ends, surface=surface)
-    sizes = sorted(result.polygons.loop_total[result.first_new_face:].tolist())
-    # the quad holding the cut keeps one polygon with a slit's end edge, its neighbour above one
-    # more corner; no vertex is added twice across the edge
-    assert len(result.polygons.vertices) == len(vertices) + 2
-    assert 5 in sizes
+    assert len(result.polygons.vertices) == len(vertices) + 2                       # no vertex twice across the edge
+    beyond = np.flatnonzero(result.face_source == 1)                                 # the quad above the edge
+    assert len(beyond) == 2 and all(len(result.polygons.face(f)) in (3, 4) for f in beyond)
+    assert not straight_corners(result)         # a straight corner would tessellate into a triangle of no area
 
 
 def test_a_closed_cut_bounds_its_region():
