@@ -25,7 +25,7 @@ def machine(extra=""):
     parts = [cpu_model(), f"{os.cpu_count()} cores", f"Python {platform.python_version()}",
              f"numpy {numpy.__version__}"] + ([extra] if extra else [])
     if hasattr(os, "getloadavg"):
-        parts.append(f"load average {os.getloadavg()[0]:.1f} at the end (other work sharing the cores)")
+        parts.append(f"load average {os.getloadavg()[0]:.1f} at the end")
     return ", ".join(parts)
 
 
