@@ -226,3 +226,24 @@ def checked_values(settings, names):
     if notes:
         settings.note = "; ".join(notes)
     return notes
+
+
+def follower(settings_name, rebuild):
+    """A depsgraph_update_post handler that calls rebuild(obj) for each object whose settings
+    (`obj.<settings_name>`, live unless kind is 'NONE' or it is being built) follow a control
+    object (`controls[i].source`) that moved, turned or scaled."""
+    from bpy.app.handlers import persistent
+
+    @persistent
+    def follow(scene, depsgraph):
+        moved = {update.id.original for update in depsgraph.updates
+                 if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
+        if not moved:
+            return
+        for obj in scene.objects:
+            settings = getattr(obj, settings_name, None)
+            if settings is None or settings.kind == 'NONE' or settings.building:
+                continue
+            if any(control.source in moved for control in settings.controls if control.source is not None):
+                rebuild(obj)
+    return follow

@@ -15,6 +15,7 @@ import numpy as np
 from .. import manifolds
 from ..manifolds import implicit
 from ..manifolds.mesh import curves
+from .placement import Placed
 
 #: The objects the curve tools take as an implicit surface.
 ANALYTIC_SHAPES = ('SPHERE', 'TORUS')
@@ -34,7 +35,7 @@ def is_target(obj):
     return obj is not None and (obj.type == 'MESH' or is_implicit_target(obj))
 
 
-class ImplicitGeometry:
+class ImplicitGeometry(Placed):
     """An implicit target as read on the main thread (no bpy inside): its field in the world shape,
     its placement, and a fingerprint of everything the field depends on."""
 
@@ -51,18 +52,6 @@ class ImplicitGeometry:
         self.renumbered_by = None
         low, high = self.function.bounds
         self.size = float(np.linalg.norm(high - low))
-
-    def from_local(self, positions):
-        return np.asarray(positions, dtype=np.float64).reshape(-1, 3) @ self.stretch.T
-
-    def to_local(self, positions):
-        return np.linalg.solve(self.stretch, np.asarray(positions, dtype=np.float64).reshape(-1, 3).T).T
-
-    def from_world(self, positions):
-        return (np.asarray(positions, dtype=np.float64).reshape(-1, 3) - self.translation) @ self.rotation
-
-    def to_world(self, positions):
-        return np.asarray(positions, dtype=np.float64).reshape(-1, 3) @ self.rotation.T + self.translation
 
 
 class ImplicitShape:

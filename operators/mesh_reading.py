@@ -16,6 +16,7 @@ from .. import manifolds
 from ..manifolds.mesh import MeshSurface, curves
 from .blender_io import mesh_triangles
 from .implicit_reading import ImplicitGeometry, ImplicitShape, read_implicit
+from .placement import Placed
 
 #: Mesh surfaces kept set up, by fingerprint of their evaluated geometry, with the maps between
 #: Blender's loop triangles and theirs (curves.kept_triangles).
@@ -40,7 +41,7 @@ KEEPS_VERTEX_NUMBERS = frozenset({
 })
 
 
-class Geometry:
+class Geometry(Placed):
     """A mesh object's evaluated geometry in its world shape, read on the main thread and handed
     to the worker (plain arrays, no bpy): vertices (V, 3), Blender's loop triangles (T, 3) and
     the polygon of each (T,); the placement (rotation, stretch, translation) of its object; its
@@ -58,20 +59,6 @@ class Geometry:
     def size(self):
         """The diagonal of the box round the mesh in its world shape."""
         return float(np.linalg.norm(self.vertices.max(axis=0) - self.vertices.min(axis=0)))
-
-    def from_local(self, positions):
-        """Positions in the mesh's local space (k, 3) in its world shape."""
-        return np.asarray(positions, dtype=np.float64).reshape(-1, 3) @ self.stretch.T
-
-    def to_local(self, positions):
-        return np.linalg.solve(self.stretch, np.asarray(positions, dtype=np.float64).reshape(-1, 3).T).T
-
-    def from_world(self, positions):
-        """World positions (k, 3) in the world shape (the rigid part of the placement undone)."""
-        return (np.asarray(positions, dtype=np.float64).reshape(-1, 3) - self.translation) @ self.rotation
-
-    def to_world(self, positions):
-        return np.asarray(positions, dtype=np.float64).reshape(-1, 3) @ self.rotation.T + self.translation
 
     def vertex_label(self, index):
         """How to name evaluated vertex `index` to the artist: its number in the mesh itself."""

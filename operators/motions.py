@@ -8,12 +8,12 @@ range, plus an optional pose trail: linked duplicates of the object at N evenly 
 import bpy
 import mathutils
 import numpy as np
-from bpy.app.handlers import persistent
 from bpy.props import BoolProperty, EnumProperty, IntProperty
 
 from .. import manifolds
 from ..manifolds import motions
 from . import fcurves
+from .blender_io import follower
 
 SE3 = manifolds.RigidMotions()
 
@@ -287,16 +287,5 @@ class MBEZIER_OT_update_motion(bpy.types.Operator):
 classes = (MBEZIER_OT_bake_motion, MBEZIER_OT_update_motion)
 
 
-@persistent
-def follow_poses(scene, depsgraph):
-    """Re-bake the motions whose key-pose objects moved (a depsgraph_update_post handler)."""
-    moved = {update.id.original for update in depsgraph.updates
-             if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
-    if not moved:
-        return
-    for obj in scene.objects:
-        settings = getattr(obj, "manifold_bezier_motion", None)
-        if settings is None or settings.kind == 'NONE' or settings.building:
-            continue
-        if any(control.source in moved for control in settings.controls if control.source is not None):
-            rebake(obj)
+#: Re-bake the motions whose key-pose objects moved (a depsgraph handler).
+follow_poses = follower("manifold_bezier_motion", rebake)

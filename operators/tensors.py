@@ -5,12 +5,11 @@ material reads."""
 
 import bpy
 import numpy as np
-from bpy.app.handlers import persistent
 from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import manifolds
 from ..manifolds import tensors
-from .blender_io import add_object, write_polygons
+from .blender_io import add_object, follower, write_polygons
 
 ATTRIBUTE = "fractional_anisotropy"
 MATERIAL = "Fractional Anisotropy"
@@ -183,17 +182,5 @@ class MBEZIER_OT_add_tensor_curve(bpy.types.Operator):
 classes = (MBEZIER_OT_add_tensor_curve,)
 
 
-@persistent
-def follow_ellipsoids(scene, depsgraph):
-    """Rebuild the tensor curves whose control objects moved, turned or scaled (a
-    depsgraph_update_post handler)."""
-    moved = {update.id.original for update in depsgraph.updates
-             if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
-    if not moved:
-        return
-    for obj in scene.objects:
-        settings = getattr(obj, "manifold_bezier_tensors", None)
-        if settings is None or settings.kind == 'NONE' or settings.building:
-            continue
-        if any(control.source in moved for control in settings.controls if control.source is not None):
-            rebuild(obj)
+#: Rebuild the tensor curves whose control objects moved, turned or scaled (a depsgraph handler).
+follow_ellipsoids = follower("manifold_bezier_tensors", rebuild)

@@ -18,9 +18,9 @@ def add_empties(positions, names=None, scales=None):
     return empties
 
 
-def world_surface(obj):
-    """An independent MeshSurface of an object's evaluated mesh as it stands in the world (its
-    matrix applied to every vertex), read here, not by the extension."""
+def evaluated_surface(obj, world=False):
+    """An independent MeshSurface of an object's evaluated mesh (its loop triangles), read here, not
+    by the extension; with `world`, as it stands in the world (its matrix applied to every vertex)."""
     import numpy as np
     from manifolds.mesh import MeshSurface
     evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
@@ -31,7 +31,13 @@ def world_surface(obj):
     triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
     mesh.loop_triangles.foreach_get("vertices", triangles)
     evaluated.to_mesh_clear()
-    return MeshSurface(in_world(obj, vertices.reshape(-1, 3)), triangles=triangles.reshape(-1, 3))
+    vertices = vertices.reshape(-1, 3)
+    return MeshSurface(in_world(obj, vertices) if world else vertices, triangles=triangles.reshape(-1, 3))
+
+
+def world_surface(obj):
+    """evaluated_surface as the mesh stands in the world."""
+    return evaluated_surface(obj, world=True)
 
 
 def in_world(obj, points):

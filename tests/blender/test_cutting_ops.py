@@ -9,9 +9,8 @@ import bpy
 import numpy as np
 import pytest
 
-from manifolds.mesh import MeshSurface
 from manifolds.mesh.tracks import trace
-from scene_helpers import add_empties
+from scene_helpers import add_empties, evaluated_surface
 
 #: UV area: a sum of shoelace areas of the same regions, cut into pieces: rounding only (float32
 #: UVs are read as they are stored, the new corners mixed in float64 and stored in float32).
@@ -278,19 +277,6 @@ def test_a_cut_on_a_deformed_surface_lands_on_the_curve_there(torus):
                                                                                1e-30), 0, 1)
     off = np.linalg.norm(a + s[..., None] * (b - a) - shown[:, None], axis=2).min(axis=1)
     assert len(shown) > 0 and off.max() < 1e-5                   # float32 positions
-
-
-def evaluated_surface(obj):
-    """An independent MeshSurface of the object's evaluated mesh (its loop triangles)."""
-    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
-    mesh = evaluated.to_mesh()
-    mesh.calc_loop_triangles()
-    vertices = np.empty(len(mesh.vertices) * 3)
-    mesh.vertices.foreach_get("co", vertices)
-    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
-    mesh.loop_triangles.foreach_get("vertices", triangles)
-    evaluated.to_mesh_clear()
-    return MeshSurface(vertices.reshape(-1, 3), triangles=triangles.reshape(-1, 3))
 
 
 def test_band_on_a_plane_is_the_distance_to_the_segment(scene):

@@ -11,26 +11,13 @@ import pytest
 import sandbox
 from mathutils import Vector
 
-from manifolds.mesh import MeshSurface, curves
-from scene_helpers import add_empties
+from manifolds.mesh import curves
+from scene_helpers import add_empties, evaluated_surface
 
 
 def extension(module):
     """One of the extension's own modules (\"operators.live\"), as Blender loaded it."""
     return sys.modules[f"{sandbox.MODULE}.{module}"]
-
-
-def evaluated_surface(obj):
-    """An independent MeshSurface of the object's evaluated mesh, read here, not by the extension."""
-    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
-    mesh = evaluated.to_mesh()
-    mesh.calc_loop_triangles()
-    vertices = np.empty(len(mesh.vertices) * 3)
-    mesh.vertices.foreach_get("co", vertices)
-    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
-    mesh.loop_triangles.foreach_get("vertices", triangles)
-    evaluated.to_mesh_clear()
-    return MeshSurface(vertices.reshape(-1, 3), triangles=triangles.reshape(-1, 3))
 
 
 def curve_points(obj):
