@@ -9,7 +9,8 @@ classes = (sphere_curves.classes + mesh_curves.classes + draw_tool.classes + edi
            + freeze.classes + live.classes + surfaces.classes + motions.classes + tensors.classes + nets.classes
            + cutting.classes + drawings.classes)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
-HANDLERS = (surfaces.follow_sources, live.follow_meshes, motions.follow_poses, tensors.follow_ellipsoids)
+HANDLERS = (surfaces.follow_sources, live.follow_meshes, motions.follow_poses, tensors.follow_ellipsoids,
+            drawings.follow_drawings)
 #: Undo, redo and file loading change the curves under the worker thread: its results are dropped.
 RESETS = ("undo_post", "redo_post", "load_pre")
 
@@ -24,6 +25,7 @@ def register():
 
 def unregister():
     live.unregister()
+    drawings.unregister()
     bpy.app.handlers.load_post.remove(live.after_load)
     for event in RESETS:
         getattr(bpy.app.handlers, event).remove(live.drop_updates)

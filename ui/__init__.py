@@ -1,8 +1,8 @@
 """Panels, property groups, preferences, menus and the viewport overlay."""
 
-from . import menus, motion_properties, overlay, panels, preferences, properties, tensor_properties
+from . import drawing_properties, menus, motion_properties, overlay, panels, preferences, properties, tensor_properties
 
-_parts = (properties, motion_properties, tensor_properties, preferences, panels, menus, overlay)
+_parts = (properties, motion_properties, tensor_properties, drawing_properties, preferences, panels, menus, overlay)
 
 
 def register():

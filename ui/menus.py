@@ -15,6 +15,7 @@ def draw_curve_add_menu(menu, context):
     layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
     layout.operator("mbezier.draw_on_mesh", icon='GREASEPENCIL')
     layout.operator("mbezier.draw_svg_on_mesh", icon='FILE_IMAGE')
+    layout.operator("mbezier.draw_grease_pencil_on_mesh", icon='OUTLINER_OB_GREASEPENCIL')
 
 
 def draw_vertex_menu(menu, context):

@@ -45,6 +45,7 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         layout.operator("mbezier.draw_on_mesh", icon='GREASEPENCIL')
         layout.operator("mbezier.add_mesh_curve", icon='OUTLINER_OB_CURVE')
         layout.operator("mbezier.draw_svg_on_mesh", icon='FILE_IMAGE')
+        layout.operator("mbezier.draw_grease_pencil_on_mesh", icon='OUTLINER_OB_GREASEPENCIL')
         layout.operator("mbezier.add_sphere_curve", icon='SPHERE')
         layout.operator("mbezier.add_surface", text="Canal Surface", icon='MESH_CYLINDER').kind = 'CANAL'
         layout.operator("mbezier.add_surface", text="Ruled Surface", icon='MESH_GRID').kind = 'RULED'
@@ -235,6 +236,27 @@ class VIEW3D_PT_manifold_bezier_tensors(SidebarPanel, bpy.types.Panel):
             paragraph(layout, context, settings.status, 'ERROR')
 
 
+class VIEW3D_PT_manifold_bezier_drawing(SidebarPanel, bpy.types.Panel):
+    bl_label = "Drawing on Mesh"
+    bl_parent_id = "VIEW3D_PT_manifold_bezier"
+
+    @classmethod
+    def poll(cls, context):
+        return managed(context, 'CURVE', "manifold_bezier_drawing_settings") is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.active_object.manifold_bezier_drawing_settings
+        for name in ("mesh", "anchor", "size", "rotation", "geodesic", "samples"):
+            layout.prop(settings, name)
+        if settings.source:
+            layout.label(text=f"From {bpy.path.basename(settings.source) or settings.source}", icon='FILE')
+        if settings.status:
+            paragraph(layout, context, settings.status, 'ERROR')
+
+
 classes = (VIEW3D_PT_manifold_bezier, VIEW3D_PT_manifold_bezier_controls, VIEW3D_PT_manifold_bezier_surface,
-           VIEW3D_PT_manifold_bezier_analytic, VIEW3D_PT_manifold_bezier_motion, VIEW3D_PT_manifold_bezier_tensors)
+           VIEW3D_PT_manifold_bezier_analytic, VIEW3D_PT_manifold_bezier_motion, VIEW3D_PT_manifold_bezier_tensors,
+           VIEW3D_PT_manifold_bezier_drawing)
 register, unregister = bpy.utils.register_classes_factory(classes)

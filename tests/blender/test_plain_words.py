@@ -25,7 +25,8 @@ def described(addon):
         found.append((cls.bl_idname, rna.description))
         structs.append((cls.bl_idname, rna))
     for cls in (addon.ui.properties.classes + addon.ui.motion_properties.classes
-                + addon.ui.tensor_properties.classes + addon.operators.classes):
+                + addon.ui.tensor_properties.classes + addon.ui.drawing_properties.classes
+                + addon.operators.classes):
         if issubclass(cls, bpy.types.PropertyGroup):
             structs.append((cls.__name__, cls.bl_rna))
     structs.append(("preferences", bpy.context.preferences.addons[sandbox.MODULE].preferences.bl_rna))

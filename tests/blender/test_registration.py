@@ -6,7 +6,7 @@ import sandbox
 
 def all_classes(addon):
     return (addon.operators.classes + addon.ui.properties.classes + addon.ui.motion_properties.classes
-            + addon.ui.tensor_properties.classes
+            + addon.ui.tensor_properties.classes + addon.ui.drawing_properties.classes
             + addon.ui.preferences.classes + addon.ui.panels.classes)
 
 
@@ -25,9 +25,9 @@ def hooks():
 
 
 #: What the extension adds to each of `hooks()`: its curves in Add > Curve, surfaces in Add > Mesh, a
-#: curve through the selection in Vertex, the surfaces', the mesh curves', the motions' and the tensors'
-#: handlers, and the worker thread's reset on undo, redo and file loading, and the check of a loaded file.
-OURS = (1, 1, 1, 4, 1, 1, 1, 1)
+#: curve through the selection in Vertex, the surfaces', the mesh curves', the motions', the tensors' and
+#: the drawings' handlers, and the worker thread's reset on undo, redo and file loading, and the check of a loaded file.
+OURS = (1, 1, 1, 5, 1, 1, 1, 1)
 
 
 def test_disable_removes_everything_and_enable_restores_it(addon):
