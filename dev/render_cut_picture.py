@@ -1,5 +1,6 @@
-"""The README's picture of Cut Curve into Mesh: a closed curve and an SVG star drawn on a torus,
-each cut in as a V-shaped groove (panel lines), rendered with Workbench to docs/images/cut.png.
+"""The README's picture of Cut Curve into Mesh: a closed live curve and an SVG star drawn on a
+torus, each cut into the mesh and the region it bounds coloured (selected by the cut, given a
+material), rendered with Workbench to docs/images/cut.png (720 × 480).
     python dev/render_cut_picture.py [out.png]   (with a bpy environment's python)"""
 
 import math
@@ -24,18 +25,47 @@ def select_only(obj):
     bpy.context.view_layer.objects.active = obj
 
 
+def world_polyline(obj):
+    bpy.context.view_layer.update()
+    matrix = np.array(obj.matrix_world)
+    points = np.array([p.co[:3] for p in obj.data.splines[0].points])
+    return np.vstack([points, points[:1]]) @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def colour_cut(mesh, index, along=None, within=0.0):
+    """Material `index` on the faces whose centres are `within` of the polyline `along` (the
+    groove; the torus's placement is the identity), or on the selected faces."""
+    if along is None:
+        chosen = np.zeros(len(mesh.polygons), dtype=bool)
+        mesh.polygons.foreach_get("select", chosen)
+    else:
+        centres = np.zeros(3 * len(mesh.polygons))
+        mesh.polygons.foreach_get("center", centres)
+        centres = centres.reshape(-1, 1, 3)
+        a, b = along[:-1][None], along[1:][None]
+        t = np.clip(np.sum((centres - a) * (b - a), axis=2) / np.sum((b - a) ** 2, axis=2), 0.0, 1.0)
+        distance = np.linalg.norm(centres - (a + t[..., None] * (b - a)), axis=2).min(axis=1)
+        chosen = distance < within
+    indices = np.zeros(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("material_index", indices)
+    indices[chosen] = index
+    mesh.polygons.foreach_set("material_index", indices)
+
+
 def main(out):
     sandbox.enable()
     from bl_ext.user_default.manifold_bezier.figures import stage
     stage.fresh_scene()
-    bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32, major_radius=1.0, minor_radius=0.4)
+    bpy.ops.mesh.primitive_torus_add(major_segments=128, minor_segments=48, major_radius=1.0, minor_radius=0.4)
     torus = bpy.context.active_object
-    stage.paint(torus, (0.80, 0.62, 0.42), "Torus")
-    angles = np.linspace(0, 2 * np.pi, 7)[:-1]
-    for i, angle in enumerate(angles):                      # a wavy closed ring over the top
+    stage.paint(torus, (0.85, 0.80, 0.72), "Torus")
+    torus.data.materials.append(stage.material("Groove", (0.10, 0.22, 0.45)))
+    torus.data.materials.append(stage.material("Region", (0.85, 0.35, 0.15)))
+    angles = np.linspace(0, 2 * np.pi, 6)[:-1]
+    for i, angle in enumerate(angles):                      # a closed loop on the right, over the top
         empty = bpy.data.objects.new(f"Empty.{i:03d}", None)
-        radius = 1.0 + 0.3 * math.cos(3 * angle)
-        empty.location = (radius * math.cos(angle), radius * math.sin(angle), 0.4)
+        radius = 0.36 * (1.0 + 0.25 * math.cos(2 * angle))
+        empty.location = (0.95 + radius * math.cos(angle), -0.45 + radius * math.sin(angle), 0.45)
         bpy.context.collection.objects.link(empty)
     select_only(torus)
     for obj in bpy.data.objects:
@@ -46,20 +76,20 @@ def main(out):
     for obj in [o for o in bpy.data.objects if o.type == 'EMPTY']:
         bpy.data.objects.remove(obj)
     select_only(curve)
-    assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', groove_width=0.03, groove_depth=0.015,
-                                               select=False) == {'FINISHED'}
+    assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', select=True) == {'FINISHED'}
+    colour_cut(torus.data, 1)
     svg = os.path.join(bpy.app.tempdir, "star.svg")
     with open(svg, "w", encoding="utf-8") as file:
         file.write(STAR)
-    bpy.context.scene.cursor.location = (-1.0, -0.3, 0.5)
+    bpy.context.scene.cursor.location = (-0.75, -0.75, 0.45)
     select_only(torus)
-    bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=svg, size=0.45, samples=2)
+    bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=svg, size=0.5, samples=2)
     drawing = bpy.context.active_object
-    assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', groove_width=0.02, groove_depth=0.01,
-                                               select=False) == {'FINISHED'}
+    assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', select=True) == {'FINISHED'}
+    colour_cut(torus.data, 2)
     for obj in (curve, drawing, drawing.manifold_bezier_drawing_settings.anchor):
         obj.hide_render = True
-    stage.camera((0.2, -3.6, 3.0), (0.0, 0.0, -0.1), lens=42.0)
+    stage.camera((0.3, -3.0, 2.6), (0.0, -0.1, -0.1), lens=42.0)
     stage.configure((720, 480), 16, "workbench")
     bpy.context.scene.display.shading.cavity_type = 'BOTH'
     stage.render_and_save(out, os.path.join(bpy.app.tempdir, "cut.blend"))
