@@ -225,7 +225,9 @@ class Straightest:
                 if a.imag < 0 < b.imag:                   # out across corner k → k + 1
                     exit_k = k
                     reach = a.real + (b.real - a.real) * (-a.imag) / (b.imag - a.imag)
-            if hit is not None and (exit_k is None or seen[hit].real <= reach):
+            # a vertex on the ray where it would leave the triangle is passed through, not slipped
+            # past: along an edge, rounding puts the exit a hair before the vertex it ends at
+            if hit is not None and (exit_k is None or seen[hit].real <= reach + ON_RAY * scale):
                 reach = seen[hit].real
             if hit is None and exit_k is None:
                 raise ManifoldError(f"straightest geodesic: the walk found no way out of triangle {triangle} "

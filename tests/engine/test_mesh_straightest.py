@@ -264,3 +264,24 @@ def test_straightest_path_is_the_walk_of_exp_as_a_polyline():
     assert len(path) > 4
     with pytest.raises(mf.ManifoldError, match="one vector"):
         flat.straightest_path(centre, np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("degrees", [0, 45, 90, 135, 180, 225, 270, 315])
+def test_walks_from_a_vertex_along_the_edges_of_a_float32_grid_stay_straight(degrees):
+    """From a vertex of a triangulated grid whose coordinates went through float32 (as Blender's
+    do), walks along grid edges and diagonals pass every vertex on their way: rounding puts the
+    ray's exit from a triangle a hair before the vertex it ends at, and slipping past the vertex
+    into the wrong triangle turned the walk by 45°."""
+    n = 21
+    xs = np.linspace(-2.0, 2.0, n).astype(np.float32).astype(np.float64)
+    vertices = np.array([(x, y, 0.0) for y in xs for x in xs])
+    faces = [(j * n + i, j * n + i + 1, (j + 1) * n + i + 1) for j in range(n - 1) for i in range(n - 1)]
+    faces += [(j * n + i, (j + 1) * n + i + 1, (j + 1) * n + i) for j in range(n - 1) for i in range(n - 1)]
+    mesh = MeshSurface(vertices, np.array(faces))
+    (start,), _ = mesh.closest_points([[0.0, 0.0, 0.0]])
+    angle = math.radians(degrees)
+    target = np.array([math.cos(angle), math.sin(angle), 0.0])
+    tangent = mesh.log(start, mesh.closest_points([target])[0][0])
+    end = mesh.positions(mesh.exp(start, tangent)[None])[0]
+    # float32 coordinates: the grid is flat and straight to about 1e-7 of its size
+    np.testing.assert_allclose(end, target, atol=1e-6)
