@@ -25,6 +25,10 @@ from .curve_state import place_on
 from .cutting import DRAWING
 from .live import UPDATE_DELAY, WORKER
 from .mesh_curves import GEODESIC_ITEMS
+
+#: The geodesics a drawing's segments may take, by name (not by place in GEODESIC_ITEMS, whose
+#: order is the panel's and grows).
+DRAWING_GEODESICS = tuple(item for item in GEODESIC_ITEMS if item[0] in ('SHORTEST', 'STRAIGHTEST'))
 from .mesh_reading import read_geometry, shape_for
 from .sphere_curves import updates_suspended
 
@@ -146,7 +150,20 @@ def new_drawing(context, mesh_obj, strokes, kind, source, size, rotation, geodes
     return obj
 
 
-class MBEZIER_OT_draw_svg_on_mesh(bpy.types.Operator):
+class Placing:
+    """How a new drawing is placed on the active mesh round the 3D cursor (both drawing operators)."""
+    size: FloatProperty(name="Size", default=0.5, min=1e-6, subtype='DISTANCE',
+                        description="How long the drawing's longer side is on the surface")
+    rotation: FloatProperty(name="Rotation", default=0.0, subtype='ANGLE',
+                            description="The drawing's turn about the surface's normal, from the world X axis")
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'MESH' and context.mode == 'OBJECT'
+
+
+class MBEZIER_OT_draw_svg_on_mesh(Placing, bpy.types.Operator):
     bl_idname = "mbezier.draw_svg_on_mesh"
     bl_label = "SVG Drawing on Mesh"
     bl_description = ("Map an SVG file's paths onto the active mesh round the 3D cursor, through the surface's "
@@ -156,19 +173,10 @@ class MBEZIER_OT_draw_svg_on_mesh(bpy.types.Operator):
 
     filepath: StringProperty(name="SVG File", subtype='FILE_PATH', description="The SVG file to draw")
     filter_glob: StringProperty(default="*.svg", options={'HIDDEN'})
-    size: FloatProperty(name="Size", default=0.5, min=1e-6, subtype='DISTANCE',
-                        description="How long the drawing's longer side is on the surface")
-    rotation: FloatProperty(name="Rotation", default=0.0, subtype='ANGLE',
-                            description="The drawing's turn about the surface's normal, from the world X axis")
-    geodesic: EnumProperty(name="Geodesic", items=GEODESIC_ITEMS[:2], default='SHORTEST',
+    geodesic: EnumProperty(name="Geodesic", items=DRAWING_GEODESICS, default='SHORTEST',
                            description="The geodesic of each segment's de Casteljau steps")
     samples: IntProperty(name="Samples", default=12, min=2, max=256,
                          description="Points per Bézier segment of the drawing")
-
-    @classmethod
-    def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == 'MESH' and context.mode == 'OBJECT'
 
     def invoke(self, context, event):
         context.window_manager.fileselect_add(self)
@@ -257,7 +265,7 @@ def is_pencil(obj):
     return obj is not None and obj.type in {'GPENCIL', 'GREASEPENCIL'}
 
 
-class MBEZIER_OT_draw_grease_pencil_on_mesh(bpy.types.Operator):
+class MBEZIER_OT_draw_grease_pencil_on_mesh(Placing, bpy.types.Operator):
     bl_idname = "mbezier.draw_grease_pencil_on_mesh"
     bl_label = "Grease Pencil Drawing on Mesh"
     bl_description = ("Map the strokes of a selected Grease Pencil object (its active layer, at this frame) onto "
@@ -270,19 +278,10 @@ class MBEZIER_OT_draw_grease_pencil_on_mesh(bpy.types.Operator):
                                                              "selected one)")
     plane: EnumProperty(name="Plane", items=PLANE_ITEMS, default='AUTO',
                         description="Which plane of the Grease Pencil object's own space the strokes are read in")
-    size: FloatProperty(name="Size", default=0.5, min=1e-6, subtype='DISTANCE',
-                        description="How long the drawing's longer side is on the surface")
-    rotation: FloatProperty(name="Rotation", default=0.0, subtype='ANGLE',
-                            description="The drawing's turn about the surface's normal, from the world X axis")
-    geodesic: EnumProperty(name="Geodesic", items=GEODESIC_ITEMS[:2], default='SHORTEST',
+    geodesic: EnumProperty(name="Geodesic", items=DRAWING_GEODESICS, default='SHORTEST',
                            description="The geodesic between neighbouring points of a stroke")
     samples: IntProperty(name="Samples", default=2, min=2, max=256,
                          description="Points per piece of a stroke (2: its points only, joined by geodesics)")
-
-    @classmethod
-    def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == 'MESH' and context.mode == 'OBJECT'
 
     def execute(self, context):
         mesh_obj = context.active_object

@@ -7,7 +7,6 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 from ..operators import drawings
-from ..operators.mesh_curves import GEODESIC_ITEMS
 
 
 def _remap(self, context):
@@ -34,7 +33,7 @@ class MBEZIER_PG_drawing(bpy.types.PropertyGroup):
                         description="How long the drawing's longer side is on the surface (times the anchor's scale)")
     rotation: FloatProperty(name="Rotation", default=0.0, subtype='ANGLE', update=_remap,
                             description="The drawing's turn about the surface's normal, from the anchor's X axis")
-    geodesic: EnumProperty(name="Geodesic", items=GEODESIC_ITEMS[:2], default='SHORTEST', update=_remap,
+    geodesic: EnumProperty(name="Geodesic", items=drawings.DRAWING_GEODESICS, default='SHORTEST', update=_remap,
                            description="The geodesic of each segment's de Casteljau steps")
     samples: IntProperty(name="Samples", default=12, min=2, max=256, update=_remap,
                          description="Points per Bézier segment of the drawing")
