@@ -13,8 +13,8 @@ tables and path graph (as the curve's own surface is when the operators run):
   Cut Curve into Mesh runs it; anchor: trimesh's mesh_plane, the section of the same mesh by a
   plane through the curve's middle (numpy, the whole mesh; the segments only, no new mesh), the
   ratio ours ÷ its;
-- band: the exact distance from the curve to every vertex within 5% of the mesh's size, with
-  points every quarter edge along the curve, as Geodesic Band runs it; anchor: potpourri3d's heat
+- band: the exact distance from the continuous curve (its nodes and straight pieces) to every
+  vertex within 5% of the mesh's size, as Geodesic Band runs it; anchor: potpourri3d's heat
   method from the vertices nearest the curve's points over the whole mesh (its factorisation made
   before timing), the ratio ours ÷ its.
 
@@ -79,7 +79,7 @@ def run(level, rounds):
         times["cut"].append(seconds)
         times["slice"].append(cpu(lambda: trimesh.intersections.mesh_plane(
             solid, normal, mesh.positions(samples[64])))[1])
-        band, seconds = cpu(lambda: distances(fresh, samples, radius, spacing=0.25 * fresh.typical_edge))
+        band, seconds = cpu(lambda: distances(fresh, samples, radius))
         times["band"].append(seconds)
         times["heat"].append(cpu(lambda: heat.compute_distance_multisource(nearest))[1])
     median = {k: statistics.median(v) for k, v in times.items()}

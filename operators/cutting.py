@@ -29,8 +29,9 @@ FALLOFF_ITEMS = (
 #: How far a drawing's points may be from its mesh (relative to its size; they are float32).
 ON_SURFACE = 1e-5
 #: How far (relative to the mesh's size) a cut point on a face's inner diagonal may be off the
-#: line of its neighbours and still be dropped: Blender's positions are float32, whose rounding
-#: bends a geodesic across the diagonal of a flat quad by about this much.
+#: line of its neighbours and still be dropped, and a curve point off an edge or vertex and still
+#: be on it: Blender's positions are float32, whose rounding bends a geodesic across the diagonal
+#: of a flat quad by about this much, and keeps a curve cut in before off its new edges by as much.
 FLOAT32_DISSOLVE = 1e-6
 #: Blender's attribute of sculpt face sets.
 FACE_SETS = ".sculpt_face_set"
@@ -210,7 +211,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
             polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
             with WORKER.engine():
                 result = cut_curves(polygons, curves, triangulated=self.triangulate, surface=shape.surface,
-                                    dissolve=FLOAT32_DISSOLVE)
+                                    dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -358,8 +359,7 @@ class MBEZIER_OT_geodesic_band(CurveOnMeshOperator, bpy.types.Operator):
                     f"{mesh_obj.name}: the {geometry.renumbered_by} modifier renumbers its vertices, so a distance "
                     "per vertex of the mesh itself is not known; apply it or turn it off in the viewport first")
             with WORKER.engine():
-                vertices, found = bands.distances(surface, points, self.radius, closed=closed,
-                                                  spacing=0.25 * surface.typical_edge)
+                vertices, found = bands.distances(surface, points, self.radius, closed=closed)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

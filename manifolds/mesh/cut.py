@@ -29,6 +29,10 @@ from .tracks import Track, trace
 
 #: A barycentric coordinate this small is 0: the point lies on the edge (or at the vertex).
 SNAP = 1e-12
+#: A curve point this close to an edge or vertex of its triangle (relative to the mesh's size) is
+#: on it. Float32 input (Blender's) passes more: a curve evaluated again on a mesh it was cut into
+#: runs along its new edges only up to their rounding.
+SNAP_DISTANCE = 1e-12
 #: A corner whose two edges turn by less than this (the sine of the angle) is as good as straight:
 #: a merged polygon has none (Blender's tessellation, in float32, would clip it as a sliver of no
 #: area from both sides), but at a cut point on a diagonal inside its old face that is dropped.
@@ -69,36 +73,43 @@ class Cut:
         return len(self.vertices) - len(self.vertex_edge)
 
 
-def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE):
+def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=SNAP_DISTANCE):
     """Cut `tracks` (a Track on `surface`, the MeshSurface made from `polygons`, or a list of
     them: the strokes of a drawing, which may cross) into the mesh. `triangulated`: leave the split
     faces as triangles instead of merging them into polygons. `dissolve`: how far (relative to the
     mesh's size) a cut point on a face's inner diagonal may be off the line of its neighbours
-    along the cut and still be dropped."""
+    along the cut and still be dropped. `snap`: how close (relative to the mesh's size) a curve
+    point is on an edge or at a vertex. Where the curve runs along edges of the mesh (cut in
+    before), those edges are the cut there: nothing is split, and they are marked like the rest."""
     if len(surface.input_vertex) != len(polygons.vertices):
         raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
                             f"this one has {len(polygons.vertices)}")
     tracks = [tracks] if isinstance(tracks, Track) else list(tracks)
     if not tracks:
         raise ManifoldError("cut: no curves")
-    points = _Points(polygons, surface)
+    points = _Points(polygons, surface, snap * surface.scale)
     stroke_pieces = []                                  # per track: (triangles, ids at start and end of each piece)
     for track in tracks:
-        triangles, starts, ends = track.segments(surface)
+        triangles, starts, ends = _along_edges(points, *track.segments(surface))
         ids = [(points.add(t, a), points.add(t, b)) for t, a, b in zip(triangles.tolist(), starts, ends)]
         stroke_pieces.append((triangles.tolist(), ids))
-    pieces = {}                                         # triangle → [(global id, global id)]
+    pieces, along_sides = {}, []                        # triangle → [(global id, global id)]; pieces on a side
     for triangles, ids in stroke_pieces:
         for t, (a, b) in zip(triangles, ids):
-            if a != b and (a, b) not in pieces.get(t, []):
+            if a == b or (a, b) in pieces.get(t, []):
+                continue
+            side = _common_side(points, t, a, b)
+            if side is None:
                 pieces.setdefault(t, []).append((a, b))
-    atoms, cut_edges, chain_of_piece = {}, set(), {}
+            else:
+                along_sides.append((t, side, a, b))
+    atoms, chain_of_piece = {}, {}
     for t in sorted(set(points.local) | set(pieces)):
         atoms[t], runs = _split_triangle(points, t, pieces.get(t, []))
-        for (a, b), run in runs.items():
-            chain_of_piece[(t, a, b)] = run
-            for u, v in zip(run[:-1], run[1:]):
-                cut_edges.add((min(u, v), max(u, v)))
+        chain_of_piece.update({(t, a, b): run for (a, b), run in runs.items()})
+    for t, side, a, b in along_sides:                   # after every point on the sides is known
+        chain_of_piece[(t, a, b)] = _along_side(points, t, side, a, b)
+    cut_edges = {(min(u, v), max(u, v)) for run in chain_of_piece.values() for u, v in zip(run[:-1], run[1:])}
     chains = [_chain(triangles, ids, chain_of_piece) for triangles, ids in stroke_pieces]
     result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated, dissolve * surface.scale)
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
@@ -111,8 +122,9 @@ class _Points:
     """The cut's points: old vertices by index, new ones numbered from V on, each new one with its
     old vertices and weights, and per triangle the points it holds with their barycentrics."""
 
-    def __init__(self, polygons, surface):
+    def __init__(self, polygons, surface, snap):
         self.surface = surface
+        self.snap = snap
         self.old = len(polygons.vertices)
         self.corner_loops = {}
         self.polygons = polygons
@@ -133,7 +145,7 @@ class _Points:
     def add(self, t, bary):
         """The id of the point at barycentrics `bary` of triangle t (made if new), recorded in
         every triangle holding it."""
-        bary = _snapped(bary)
+        bary = _snapped(bary, self.heights(t), self.snap)
         support = np.flatnonzero(bary > 0)
         _, corner = self.corners(t)
         if len(support) == 1:
@@ -158,6 +170,11 @@ class _Points:
             across[j], across[(j + 1) % 3] = bary[(k + 1) % 3], bary[k]
             self._on_edge(other, j, across)
         return found
+
+    def heights(self, t):
+        """The heights of triangle t (3,) over the sides opposite its corners."""
+        opposite = 3 * t + np.array([1, 2, 0])
+        return 2.0 * self.surface.area[t] / np.maximum(self.surface.edge_length[opposite], 1e-300)
 
     def _on_edge(self, t, k, bary):
         _, corner = self.corners(t)
@@ -191,12 +208,68 @@ class _Points:
         return np.einsum("nk,nkj->nj", weight, vertices[index])
 
 
-def _snapped(bary):
-    bary = np.where(np.asarray(bary, dtype=np.float64) <= SNAP, 0.0, bary)
+def _snapped(bary, heights=None, snap=0.0):
+    """Barycentrics with those of points (nearly) on a side made 0: below SNAP, or nearer the
+    side than `snap` (its `heights` given), and the rest scaled to sum to 1."""
+    bary = np.asarray(bary, dtype=np.float64)
+    near = bary <= SNAP if heights is None else (bary <= SNAP) | (bary * heights <= snap)
+    bary = np.where(near, 0.0, bary)
     total = bary.sum()
     if total <= 0:
         raise ManifoldError("cut: a curve point with no positive barycentric coordinate")
     return bary / total
+
+
+def _along_edges(points, triangles, starts, ends):
+    """The pieces (triangles (m,), start and end barycentrics (m, 3)), snapped, with consecutive
+    pieces along one edge of the mesh joined: a curve cut in before runs along its new edges (up
+    to rounding), and its points in the middle of such a run would split those edges again for
+    nothing."""
+    joined_triangles, joined_starts, joined_ends, joined_edges = [], [], [], []
+    surface = points.surface
+    for t, a, b in zip(np.asarray(triangles).tolist(), starts, ends):
+        heights = points.heights(t)
+        a, b = _snapped(a, heights, points.snap), _snapped(b, heights, points.snap)
+        both = (a == 0.0) & (b == 0.0)
+        edge = None
+        if both.any():
+            j = int(np.argmax(both))
+            edge = frozenset(surface.triangles[t, [(j + 1) % 3, (j + 2) % 3]].tolist())
+        if edge is not None and joined_edges and joined_edges[-1] == edge:
+            joined_ends[-1] = _in_triangle(surface, t, b, joined_triangles[-1])
+            continue
+        joined_triangles.append(t)
+        joined_starts.append(a)
+        joined_ends.append(b)
+        joined_edges.append(edge)
+    return (np.array(joined_triangles, dtype=np.int64), np.array(joined_starts).reshape(-1, 3),
+            np.array(joined_ends).reshape(-1, 3))
+
+
+def _in_triangle(surface, source, bary, target):
+    """Barycentrics in triangle `target` of a point on a side of `source` that both share."""
+    out = np.zeros(3)
+    for k in np.flatnonzero(bary > 0).tolist():
+        out[int(np.flatnonzero(surface.triangles[target] == surface.triangles[source, k])[0])] = bary[k]
+    return out
+
+
+def _common_side(points, t, a, b):
+    """The corner of triangle t opposite a side holding both points a and b, or None."""
+    held = points.local[t]
+    both = (held[a] == 0.0) & (held[b] == 0.0)
+    return int(np.argmax(both)) if both.any() else None
+
+
+def _along_side(points, t, corner, a, b):
+    """The cut's points from a to b along the side of triangle t opposite `corner`, in order."""
+    _, corners = points.corners(t)
+    first, second = int(corners[(corner + 1) % 3]), int(corners[(corner + 2) % 3])
+    key = (min(first, second), max(first, second))
+    along = sorted([(0.0, key[0]), (1.0, key[1])] + points.on_edges.get(key, []))
+    ids = [found for _, found in along]
+    i, j = ids.index(a), ids.index(b)
+    return ids[i:j + 1] if i <= j else ids[j:i + 1][::-1]
 
 
 def _split_triangle(points, t, pieces):
@@ -480,10 +553,10 @@ def cut_curve(polygons, points, closed=False, triangulated=False, surface=None):
     return cut_curves(polygons, [(points, closed)], triangulated, surface)
 
 
-def cut_curves(polygons, curves, triangulated=False, surface=None, dissolve=DISSOLVE):
+def cut_curves(polygons, curves, triangulated=False, surface=None, dissolve=DISSOLVE, snap=SNAP_DISTANCE):
     """Cut several curves, [(surface points (k, 4), closed)], into the mesh at once (they may
     cross: their crossings become vertices of both)."""
     if surface is None:
         surface = MeshSurface(polygons.vertices, polygons.faces())
     tracks = [trace(surface, points, closed=closed, name=f"curve {i}") for i, (points, closed) in enumerate(curves)]
-    return cut(polygons, surface, tracks, triangulated=triangulated, dissolve=dissolve)
+    return cut(polygons, surface, tracks, triangulated=triangulated, dissolve=dissolve, snap=snap)

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ManifoldError
-from . import bends, windows
+from . import bends, strips, windows
 from .bends import E_CORNER, E_KEY, E_PARENT, E_QUERY
 from .windows import FROM_SOURCE, HALF, KEY, MARGIN, PARENT, QUERY, TINY
 
@@ -129,11 +129,13 @@ class ExactGeodesics:
             self.column[search.columned] = 0
             self.target_mark[search.marked] = False
 
-    def distance_field(self, sources, radius):
-        """The exact distance from the nearest of the surface points `sources` (n, 4) to every
-        vertex closer than `radius`: (vertices (k,), distances (k,)). The same windows, with no
-        target: each is taken in order of the least distance through it, and the search stops
-        at the radius, so it covers only the surface within it (a band, not the whole mesh)."""
+    def distance_field(self, sources, radius, pieces=None):
+        """The exact distance from the nearest of the surface points `sources` (n, 4), and of the
+        straight `pieces` (triangles (m,), start and end barycentrics (m, 3) each; strips.py) if
+        given, to every vertex closer than `radius`: (vertices (k,), distances (k,)). The same
+        windows, with no target: each is taken in order of the least distance through it, and the
+        search stops at the radius, so it covers only the surface within it (a band, not the
+        whole mesh)."""
         self.tables()
         sources = self.mesh.project(np.asarray(sources, dtype=np.float64).reshape(-1, 4))
         if not len(sources):
@@ -141,6 +143,7 @@ class ExactGeodesics:
         if not radius > 0:
             raise ManifoldError(f"distance field: the radius must be positive (got {radius})")
         search = _Search(self, sources, None, radius=float(radius))
+        search.pieces = pieces
         try:
             search.propagate()
             vertices = search.columned.copy()
@@ -162,6 +165,7 @@ class _Search:
         self.solver = solver
         self.frames, self.fan_offsets, self.fan_corners, self.corner_start = solver.tables()
         self.sources, self.targets = sources, targets
+        self.pieces = None                           # straight sources of a distance field (strips.py)
         if targets is None:
             self._field(solver, sources, radius)
             return
@@ -349,6 +353,8 @@ class _Search:
         count = int(away.sum())
         windows.across(self, half[away], frame[..., 0][away], px[away], py[away], np.zeros(count), np.full(count, -1),
                      np.zeros(count), np.full(count, FROM_SOURCE), np.repeat(query, 3)[away.ravel()])
+        if self.pieces is not None:
+            strips.start(self, *self.pieces)
 
     def _reach_source(self, q, vertex, corner):
         column = self.columns(np.array([vertex]))[0]

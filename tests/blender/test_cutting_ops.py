@@ -295,11 +295,9 @@ def test_band_on_a_plane_is_the_distance_to_the_segment(scene):
     exact = np.linalg.norm(a + s[:, None] * (b - a) - co, axis=1)
     found = np.empty(count)
     mesh.attributes["Geodesic Distance"].data.foreach_get("value", found)
-    edge = 2.0 / 40
-    spacing = 0.25 * edge                                   # the points the operator adds along the curve
-    inside = exact < radius - spacing
-    assert np.all(found[inside] >= exact[inside] - 1e-6)
-    assert np.all(found[inside] <= exact[inside] + 0.5 * spacing + 1e-6)
+    inside = exact < radius * (1 - 1e-6)
+    # the distance to the continuous segment, to float32 rounding of the attribute and positions
+    assert np.abs(found[inside] - exact[inside]).max() <= 1e-6
     assert np.all(found[exact > radius] == np.float32(radius))
     group = grid.vertex_groups["Geodesic Band"]
     weights = np.array([group.weight(i) for i in np.flatnonzero(inside)])
@@ -404,3 +402,25 @@ def test_a_groove_sinks_along_the_curve(scene):
     assert np.all(co[~sunk, 2] == 0) and manifold(mesh)
     with pytest.raises(RuntimeError, match="Split or a groove"):
         cut(groove_width=0.04, split=True)
+
+
+def cut_edges(mesh, name):
+    """The edges (vertex pairs) a cut put in a boolean edge attribute."""
+    values = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.attributes[name].data.foreach_get("value", values)
+    return {tuple(sorted(e.vertices)) for e, value in zip(mesh.edges, values) if value}
+
+
+def test_cutting_a_curve_again_marks_the_edges_it_made(scene):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=30, y_subdivisions=30, size=2.0)
+    grid = bpy.context.active_object
+    corners = np.array([[-0.7, -0.5, 0.0], [0.2, -0.6, 0.0], [0.6, 0.4, 0.0], [-0.3, 0.7, 0.0]])
+    curve = live_curve(grid, corners, samples=40, geodesic='SHORTEST', cyclic=True)
+    assert cut() == {'FINISHED'}
+    count, first = len(grid.data.vertices), cut_edges(grid.data, "Cut")
+    activate(curve)
+    # the curve, evaluated again on the cut mesh, runs along its new edges up to float32 rounding
+    assert cut(mark_seam=True, edge_attribute="Again") == {'FINISHED'}
+    assert len(grid.data.vertices) == count
+    assert cut_edges(grid.data, "Again") == first
+    assert {tuple(sorted(e.vertices)) for e in grid.data.edges if e.use_seam} == first

@@ -58,6 +58,10 @@ def points_as_vertices(mesh, points):
         vertices.append(position)
         ids.append(new)
         corners = triangles[holder]
+        if weights.max() >= 1.0 - 1e-12:                          # at a vertex up to rounding
+            ids.append(int(corners[int(np.argmax(weights))]))
+            vertices.pop()
+            continue
         zero = np.flatnonzero(weights <= 1e-12)
         if len(zero) == 0:
             a, b, c = corners

@@ -266,3 +266,19 @@ def test_cuts_on_real_meshes_keep_them_manifold_and_whole(name):
             assert distance_to_pieces(surface, track, result.polygons.vertices[chain]).max() < ON_CURVE * surface.scale
         again = MeshSurface(triangulated.polygons.vertices, fan_triangles(triangulated.polygons))
         assert abs(again.area.sum() - surface.area.sum()) < AREA * surface.area.sum()
+
+
+@pytest.mark.parametrize("name", ["patch", "sphere"])
+@pytest.mark.parametrize("closed", [False, True])
+def test_cutting_the_same_curve_again_marks_the_edges_it_made(meshes, name, closed):
+    """On a mesh whose cut leaves its surface as it was (triangles cut into triangles), the curve
+    found again on the cut mesh runs along the edges the cut made: cut in once more, it splits
+    nothing and its edges are those edges."""
+    polygons, surface = meshes[name]
+    samples = surface.random(np.random.default_rng(5), (6,))
+    first = cut(polygons, surface, trace(surface, samples, closed=closed), triangulated=True)
+    again = MeshSurface(first.polygons.vertices, first.polygons.faces())
+    found, _ = again.closest_points(surface.positions(samples))
+    second = cut(first.polygons, again, trace(again, found, closed=closed))
+    assert len(second.vertex_edge) == 0 and second.polygons.face_count == first.polygons.face_count
+    assert second.edges.tolist() == first.edges.tolist()
