@@ -16,7 +16,11 @@ tables and path graph (as the curve's own surface is when the operators run):
 - band: the exact distance from the continuous curve (its nodes and straight pieces) to every
   vertex within 5% of the mesh's size, as Geodesic Band runs it; anchor: potpourri3d's heat
   method from the vertices nearest the curve's points over the whole mesh (its factorisation made
-  before timing), the ratio ours ÷ its.
+  before timing), the ratio ours ÷ its;
+- groove: the level lines of a V groove 1% of the mesh's size wide found and cut in with the curve
+  (manifolds/mesh/grooves.py and the cut), as Cut Curve into Mesh runs it with a groove (the
+  sinking, a few numpy operations, left out); no outside anchor does this: the ratio is to our
+  own cut of the curve alone.
 
 The table goes to docs/benchmarks/cutting.md with the machine and date.
 """
@@ -41,16 +45,24 @@ from bench.bench_mesh import control_polygon, icosphere, sculpt  # noqa: E402
 from manifolds.mesh import MeshSurface, curves  # noqa: E402
 from manifolds.mesh.bands import distances  # noqa: E402
 from manifolds.mesh.cut import cut  # noqa: E402
+from manifolds.mesh.grooves import level_lines  # noqa: E402
 from manifolds.mesh.polygons import Polygons  # noqa: E402
 from manifolds.mesh.tracks import trace  # noqa: E402
 
 BAND = 0.05
+GROOVE = 0.01
 
 
 def cpu(function):
     start = time.process_time()
     result = function()
     return result, time.process_time() - start
+
+
+def groove(polygons, surface, samples, width):
+    """A cut with a V groove, as the operator makes it (the sinking left out)."""
+    tracks = [trace(surface, samples)]
+    return cut(polygons, surface, tracks, guides=level_lines(polygons, surface, tracks, width)[0])
 
 
 def run(level, rounds):
@@ -70,7 +82,7 @@ def run(level, rounds):
     nearest = np.unique(mesh.triangles[samples[:, 0].astype(int), np.argmax(samples[:, 1:], axis=1)])
     heat.compute_distance_multisource(nearest)                         # its factorisation, before timing
     normal = np.cross(*(mesh.positions(samples[[0, -1]]) - mesh.positions(samples[64])))
-    times = {"cut": [], "slice": [], "band": [], "heat": []}
+    times = {"cut": [], "slice": [], "band": [], "heat": [], "groove": []}
     for _ in range(rounds):
         fresh = MeshSurface(vertices, faces)
         fresh.exact_geodesics.tables()
@@ -82,11 +94,12 @@ def run(level, rounds):
         band, seconds = cpu(lambda: distances(fresh, samples, radius))
         times["band"].append(seconds)
         times["heat"].append(cpu(lambda: heat.compute_distance_multisource(nearest))[1])
+        times["groove"].append(cpu(lambda: groove(polygons, fresh, samples, GROOVE * mesh.scale))[1])
     median = {k: statistics.median(v) for k, v in times.items()}
     ratio = lambda a, b: statistics.median([x / y for x, y in zip(times[a], times[b])])
     return {"triangles": len(faces), "new vertices": len(result.vertex_edge), "edges": len(result.edges),
             "band vertices": len(band[0]), **median, "cut ratio": ratio("cut", "slice"),
-            "band ratio": ratio("band", "heat")}
+            "band ratio": ratio("band", "heat"), "groove ratio": ratio("groove", "cut")}
 
 
 def main(argv=None):
@@ -100,10 +113,11 @@ def main(argv=None):
         rows.append(row)
         print(row, flush=True)
     lines = ["| triangles | cut (s) | new vertices / edges | ÷ trimesh plane section | band 5% (s) | band vertices "
-             "| ÷ potpourri3d heat method |", "|---|---|---|---|---|---|---|"]
+             "| ÷ potpourri3d heat method | groove 1% (s) | ÷ our cut |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['triangles']:,} | {r['cut']:.3f} | {r['new vertices']} / {r['edges']} "
-                     f"| {r['cut ratio']:.2f} | {r['band']:.3f} | {r['band vertices']:,} | {r['band ratio']:.2f} |")
+                     f"| {r['cut ratio']:.2f} | {r['band']:.3f} | {r['band vertices']:,} | {r['band ratio']:.2f} "
+                     f"| {r['groove']:.3f} | {r['groove ratio']:.2f} |")
     intro = __doc__.split("\n\n", 2)[2].split("\n\nThe table")[0] + f"\n\nMedian of {args.rounds} rounds, CPU seconds."
     print("wrote", report.write_page("cutting", "Cutting and bands: benchmark", __file__, intro, lines, "one thread"))
 

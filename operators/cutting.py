@@ -12,14 +12,20 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
 from .. import manifolds
-from ..manifolds.mesh import bands
-from ..manifolds.mesh.cut import cut_curves
+from ..manifolds.mesh import bands, grooves
+from ..manifolds.mesh.cut import cut
+from ..manifolds.mesh.tracks import trace
 from .curve_state import (active_mesh_curve, bind_controls, checked_options, evaluate, is_live, mesh_gone,
                           stored_controls)
 from .cut_writing import read_polygons, write_cut
 from .live import WORKER
 from .mesh_reading import read_geometry, shape_for
 
+GROOVE_PROFILES = (
+    ('V', "V", "Straight walls from the rim down to a line along the curve"),
+    ('FLAT', "Flat", "Straight walls down to a flat bottom half the groove's width, the curve along its middle"),
+    ('ROUND', "Round", "A rounded channel, a half ellipse across (its rim and three lines between cut in)"),
+)
 FALLOFF_ITEMS = (
     ('SMOOTH', "Smooth", "1 on the curve, easing out to 0 at the radius (smoothstep)"),
     ('LINEAR', "Linear", "1 on the curve, falling evenly to 0 at the radius"),
@@ -163,10 +169,14 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
     split: BoolProperty(name="Split", default=False,
                         description="Split the mesh along the cut (the new edges become a boundary on each side)")
     groove_width: FloatProperty(name="Groove Width", default=0.0, min=0.0, subtype='DISTANCE',
-                                description="Bevel the cut into a groove this wide, for panel lines (0: no groove)")
+                                description="Sink a groove this wide along the cut, for panel lines: everything "
+                                            "within half of it from the curve over the surface, its rim cut in "
+                                            "(0: no groove)")
     groove_depth: FloatProperty(name="Groove Depth", default=0.0, subtype='DISTANCE',
-                                description="How deep the groove's middle sinks along the surface's normals "
+                                description="How deep the groove's bottom sinks along the surface's normals "
                                             "(negative: a ridge)")
+    groove_profile: EnumProperty(name="Groove Profile", items=GROOVE_PROFILES, default='V',
+                                 description="The groove's cross-section")
     select: BoolProperty(name="Select", default=True,
                          description="Select the new edges (a closed curve: the faces inside it)")
     region_group: StringProperty(name="Region Group", default="",
@@ -189,6 +199,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         column = layout.column(align=True)
         column.prop(self, "groove_width")
         column.prop(self, "groove_depth")
+        column.prop(self, "groove_profile")
         layout.prop(self, "select")
         layout.prop(self, "region_group")
         layout.prop(self, "face_set")
@@ -210,8 +221,14 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
             local = check_same_mesh(mesh_obj, shape.geometry)
             polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
             with WORKER.engine():
-                result = cut_curves(polygons, curves, triangulated=self.triangulate, surface=shape.surface,
-                                    dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE)
+                tracks = [trace(shape.surface, samples, closed=cyclic, name=f"curve {i}")
+                          for i, (samples, cyclic) in enumerate(curves)]
+                guides, levels, distance = [], None, None
+                if self.groove_width > 0:
+                    guides, levels, distance = grooves.level_lines(polygons, shape.surface, tracks,
+                                                                   self.groove_width, self.groove_profile)
+                result = cut(polygons, shape.surface, tracks, triangulated=self.triangulate,
+                             dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE, guides=guides)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -222,8 +239,12 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         self._mark(mesh_obj, edges, region, result, closed)
         if self.split and len(edges):
             _split(mesh_obj.data, edges)
-        if self.groove_width > 0 and len(edges):
-            _groove(mesh_obj.data, edges, self.groove_width, self.groove_depth)
+        if self.groove_width > 0:
+            placed = shape.geometry
+            after = grooves.distances_after_cut(result, distance, len(curves), levels)
+            displacement = grooves.sink(placed.from_local(result.vertices(local)), result.polygons, after,
+                                        self.groove_width, self.groove_depth, self.groove_profile)
+            move_vertices(mesh_obj.data, placed.to_local(displacement))
         if bounds_nothing:
             self.report({'WARNING'}, f"Cut into {mesh_obj.name}: {len(edges)} edges along the curve; the closed curve "
                                      "bounds no region (the mesh is one piece on both sides of it), so none is "
@@ -297,36 +318,15 @@ def _split(mesh, edges):
     mesh.update()
 
 
-def _groove(mesh, edges, width, depth):
-    """Bevel the edges into a strip `width` wide (two segments, so that a row of vertices stays on
-    the curve) and sink that row by `depth` along the surface's normals: a V-shaped panel line.
-    The strip's faces take their attributes from Blender's bevel."""
-    import bmesh
-    from mathutils.kdtree import KDTree
-    bm = bmesh.new()
-    try:
-        bm.from_mesh(mesh)
-        bm.edges.ensure_lookup_table()
-        chosen = [bm.edges[int(e)] for e in edges]
-        on_curve = {v.index for e in chosen for v in e.verts}
-        bm.verts.ensure_lookup_table()
-        bm.normal_update()
-        sink = {i: (bm.verts[i].co.copy(), bm.verts[i].normal.copy()) for i in on_curve}
-        made = bmesh.ops.bevel(bm, geom=chosen, offset=0.5 * width, offset_type='OFFSET', segments=2, profile=0.5,
-                               affect='EDGES', clamp_overlap=True)
-        tree = KDTree(len(sink))
-        normals = []
-        for k, (co, normal) in enumerate(sink.values()):
-            tree.insert(co, k)
-            normals.append(normal)
-        tree.balance()
-        for vert in made["verts"]:
-            _, k, gap = tree.find(vert.co)
-            if k is not None and gap <= 1e-4 * width:
-                vert.co -= depth * normals[k]
-        bm.to_mesh(mesh)
-    finally:
-        bm.free()
+def move_vertices(mesh, displacement):
+    """Move the mesh's vertices, and every shape key's, by `displacement` (V, 3)."""
+    shift = np.ascontiguousarray(displacement, dtype=np.float64).ravel()
+    co = np.empty(3 * len(mesh.vertices))
+    mesh.vertices.foreach_get("co", co)
+    mesh.vertices.foreach_set("co", co + shift)
+    for block in (mesh.shape_keys.key_blocks if mesh.shape_keys else ()):
+        block.data.foreach_get("co", co)
+        block.data.foreach_set("co", co + shift)
     mesh.update()
 
 

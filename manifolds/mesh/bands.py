@@ -19,7 +19,11 @@ def distances(surface, points, radius, closed=False):
     """The exact geodesic distance from the curve through surface points `points` (k, 4) to
     every input vertex within `radius`: (input vertex indices (m,), distances (m,)). Vertices
     welded at ingestion all get their welded vertex's distance."""
-    track = trace(surface, points, closed=closed)
+    return track_distances(surface, trace(surface, points, closed=closed), radius)
+
+
+def track_distances(surface, track, radius):
+    """`distances` from a curve already traced (a Track)."""
     welded, found = surface.exact_geodesics.distance_field(track.nodes, radius, pieces=track.segments(surface))
     at = np.full(len(surface.vertices), np.inf)
     at[welded] = found

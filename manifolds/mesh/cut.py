@@ -16,6 +16,7 @@ triangle its three corners; a new corner interpolates the corners of its own old
 vertices, so a UV map that was continuous stays so, and a seam stays a seam (polygons.py).
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,14 +74,16 @@ class Cut:
         return len(self.vertices) - len(self.vertex_edge)
 
 
-def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=SNAP_DISTANCE):
+def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=SNAP_DISTANCE, guides=()):
     """Cut `tracks` (a Track on `surface`, the MeshSurface made from `polygons`, or a list of
     them: the strokes of a drawing, which may cross) into the mesh. `triangulated`: leave the split
     faces as triangles instead of merging them into polygons. `dissolve`: how far (relative to the
     mesh's size) a cut point on a face's inner diagonal may be off the line of its neighbours
     along the cut and still be dropped. `snap`: how close (relative to the mesh's size) a curve
     point is on an edge or at a vertex. Where the curve runs along edges of the mesh (cut in
-    before), those edges are the cut there: nothing is split, and they are marked like the rest."""
+    before), those edges are the cut there: nothing is split, and they are marked like the rest.
+    `guides`: more Tracks cut in with them (a groove's level lines) whose edges are not the cut's
+    `edges` and bound no region; their chains follow the tracks' in `chains`."""
     if len(surface.input_vertex) != len(polygons.vertices):
         raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
                             f"this one has {len(polygons.vertices)}")
@@ -89,7 +92,7 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
         raise ManifoldError("cut: no curves")
     points = _Points(polygons, surface, snap * surface.scale)
     stroke_pieces = []                                  # per track: (triangles, ids at start and end of each piece)
-    for track in tracks:
+    for track in tracks + list(guides):
         triangles, starts, ends = _along_edges(points, *track.segments(surface))
         ids = [(points.add(t, a), points.add(t, b)) for t, a, b in zip(triangles.tolist(), starts, ends)]
         stroke_pieces.append((triangles.tolist(), ids))
@@ -112,9 +115,12 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
     cut_edges = {(min(u, v), max(u, v)) for run in chain_of_piece.values() for u, v in zip(run[:-1], run[1:])}
     chains = [_chain(triangles, ids, chain_of_piece) for triangles, ids in stroke_pieces]
     result = _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated, dissolve * surface.scale)
+    if guides:
+        cut_edges = {(min(u, v), max(u, v)) for chain in result.chains[:len(tracks)]
+                     for u, v in zip(chain[:-1].tolist(), chain[1:].tolist()) if u != v}
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
     if len(tracks) == 1 and tracks[0].closed:
-        result.region = _left_of(result.polygons, result.chains, cut_edges)
+        result.region = _left_of(result.polygons, result.chains[:1], cut_edges)
     return result
 
 
@@ -125,6 +131,7 @@ class _Points:
     def __init__(self, polygons, surface, snap):
         self.surface = surface
         self.snap = snap
+        self._heights = None
         self.old = len(polygons.vertices)
         self.corner_loops = {}
         self.polygons = polygons
@@ -173,8 +180,10 @@ class _Points:
 
     def heights(self, t):
         """The heights of triangle t (3,) over the sides opposite its corners."""
-        opposite = 3 * t + np.array([1, 2, 0])
-        return 2.0 * self.surface.area[t] / np.maximum(self.surface.edge_length[opposite], 1e-300)
+        if self._heights is None:                 # every triangle's at once: one numpy round
+            opposite = self.surface.edge_length.reshape(-1, 3)[:, [1, 2, 0]]
+            self._heights = 2.0 * self.surface.area[:, None] / np.maximum(opposite, 1e-300)
+        return self._heights[t]
 
     def _on_edge(self, t, k, bary):
         _, corner = self.corners(t)
@@ -421,10 +430,14 @@ def _in_face_order(surface):
 
 
 def _straight(a, b, c):
-    """Whether the corner at b, from a on to c, turns by less than NEARLY_STRAIGHT."""
-    first, second = b - a, c - b
-    scale = np.linalg.norm(first) * np.linalg.norm(second)
-    return bool(first @ second > 0 and np.linalg.norm(np.cross(first, second)) <= NEARLY_STRAIGHT * scale)
+    """Whether the corner at b, from a on to c, turns by less than NEARLY_STRAIGHT (plain floats:
+    called once per corner of every merged polygon)."""
+    (ax, ay, az), (bx, by, bz), (cx, cy, cz) = a.tolist(), b.tolist(), c.tolist()
+    fx, fy, fz, sx, sy, sz = bx - ax, by - ay, bz - az, cx - bx, cy - by, cz - bz
+    if fx * sx + fy * sy + fz * sz <= 0:
+        return False
+    turn = math.hypot(fy * sz - fz * sy, fz * sx - fx * sz, fx * sy - fy * sx)
+    return turn <= NEARLY_STRAIGHT * math.hypot(fx, fy, fz) * math.hypot(sx, sy, sz)
 
 
 def _off_line(a, b, c):

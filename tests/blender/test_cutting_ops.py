@@ -386,22 +386,38 @@ def test_a_drawing_is_cut_in_stroke_by_stroke(scene, tmp_path):
     assert len(mesh.polygons) > faces and manifold(mesh)
 
 
-def test_a_groove_sinks_along_the_curve(scene):
+PROFILES = {"V": lambda x: 1 - x, "FLAT": lambda x: np.minimum(1, 2 * (1 - x)),
+            "ROUND": lambda x: np.sqrt(np.maximum(1 - x * x, 0))}
+
+
+@pytest.mark.parametrize("profile", list(PROFILES))
+def test_a_groove_sinks_by_its_profile_of_the_distance(scene, profile):
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=2.0)
     grid = bpy.context.active_object
-    a, b = np.array([-0.6, -0.13, 0.0]), np.array([0.7, 0.21, 0.0])
+    grid.scale = (2.0, 2.0, 2.0)                    # widths and depths in scene units
+    a, b = np.array([-1.2, -0.26, 0.0]), np.array([1.4, 0.42, 0.0])
     live_curve(grid, np.array([a, b]), samples=6)
-    assert cut(groove_width=0.04, groove_depth=0.01) == {'FINISHED'}
-    mesh = grid.data
-    co = np.array([v.co[:] for v in mesh.vertices])
-    s = np.clip((co - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
-    off = np.linalg.norm((a + s[:, None] * (b - a) - co)[:, :2], axis=1)
-    sunk = co[:, 2] < -1e-6
-    assert sunk.sum() > 10 and np.allclose(co[sunk, 2], -0.01, atol=1e-6)     # the middle row, at the depth
-    assert off[sunk].max() < 1e-5                                             # on the curve
-    assert np.all(co[~sunk, 2] == 0) and manifold(mesh)
+    width, depth = 0.08, 0.02
+    assert cut(groove_width=width, groove_depth=depth, groove_profile=profile) == {'FINISHED'}
+    co = 2.0 * np.array([v.co[:] for v in grid.data.vertices])
+    s = (co - a) @ (b - a) / ((b - a) @ (b - a))
+    off = np.linalg.norm((a + np.clip(s, 0, 1)[:, None] * (b - a) - co)[:, :2], axis=1)
+    # along the straight part, an edge (0.28 at most) away from its ends, the distance is linear
+    # along every edge: the level lines are exact there
+    inner = (s > 0.15) & (s < 0.85)
+    expected = -depth * PROFILES[profile](np.minimum(off / (0.5 * width), 1.0))
+    # (not at the rim itself, where the round profile's slope is infinite: float32 positions
+    # there are at the rim, and sunk 0, below)
+    checked = inner & (off < 0.5 * width * (1 - 1e-4))
+    assert np.abs(co[checked, 2] - expected[checked]).max() < 1e-6
+    assert np.all(co[off > 0.5 * width * (1 - 1e-6), 2] == 0)                      # nothing from the rim out
+    levels = {"V": [0.0, 1.0], "FLAT": [0.0, 0.5, 1.0], "ROUND": [0.0, 0.25, 0.5, 0.75, 1.0]}[profile]
+    for level in levels:                                                         # rows where the profile bends
+        assert np.sum(inner & (np.abs(off - level * 0.5 * width) < 1e-6)) >= 10
+    assert manifold(grid.data)
+    assert min(p.normal.z for p in grid.data.polygons) > 0                       # no face folded over
     with pytest.raises(RuntimeError, match="Split or a groove"):
-        cut(groove_width=0.04, split=True)
+        cut(groove_width=width, split=True)
 
 
 def cut_edges(mesh, name):
