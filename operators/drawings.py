@@ -4,8 +4,9 @@ exponential map there, each Bézier segment carried over as a de Casteljau curve
 
 A drawing is live: its 2D strokes and placement are kept on its Curve object
 (ui/drawing_properties.py), and moving, turning or scaling its anchor (an Empty made with it),
-or editing the mesh, re-maps it (`follow_drawings`, a depsgraph handler; once the changes pause,
-at once in background mode)."""
+or editing the mesh, re-maps it; editing the strokes of the Grease Pencil object it was drawn
+from reads them again (`follow_drawings`, a depsgraph handler; once the changes pause, at once in
+background mode)."""
 
 import json
 import math
@@ -121,6 +122,24 @@ def remap(obj, depsgraph=None):
     if settings.status:
         settings.status = ""
     return ""
+
+
+def reread(obj, depsgraph=None):
+    """Read a Grease Pencil drawing's strokes again from its Grease Pencil object and re-map it.
+    Returns an error text (kept in the settings' status) or ""; on failure the drawing keeps its
+    last strokes and shape."""
+    settings = getattr(obj, SETTINGS)
+    if settings.kind != 'GPENCIL' or settings.pencil is None:
+        return remap(obj, depsgraph)
+    try:
+        strokes = pencil_strokes(settings.pencil, bpy.context.scene.frame_current, settings.plane)
+    except manifolds.ManifoldError as error:
+        if settings.status != str(error):
+            settings.status = str(error)
+        return settings.status
+    with updates_suspended(settings):
+        settings.strokes = strokes_to_text(strokes)
+    return remap(obj, depsgraph)
 
 
 def new_drawing(context, mesh_obj, strokes, kind, source, size, rotation, geodesic, samples):
@@ -295,6 +314,9 @@ class MBEZIER_OT_draw_grease_pencil_on_mesh(Placing, bpy.types.Operator):
             strokes = pencil_strokes(pencil, context.scene.frame_current, self.plane)
             obj = new_drawing(context, mesh_obj, strokes, 'GPENCIL', pencil.name, self.size, self.rotation,
                               self.geodesic, self.samples)
+            settings = getattr(obj, SETTINGS)
+            with updates_suspended(settings):
+                settings.pencil, settings.plane = pencil, self.plane
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -305,6 +327,7 @@ class MBEZIER_OT_draw_grease_pencil_on_mesh(Placing, bpy.types.Operator):
 classes = (MBEZIER_OT_draw_svg_on_mesh, MBEZIER_OT_draw_grease_pencil_on_mesh)
 
 _pending = set()        # session_uid of drawings to re-map once the changes pause
+_reread = set()         # of those, the ones whose Grease Pencil strokes changed
 _last_change = [0.0]    # when a drawing was last marked
 
 
@@ -313,8 +336,7 @@ def follow_drawings(scene, depsgraph):
     """Re-map the live drawings whose anchor moved, turned or scaled, or whose mesh changed (its
     geometry, or its placement) — a depsgraph_update_post handler; once the changes pause, at once
     in background mode, where no timers run. A mesh in Edit Mode waits: leaving it re-maps."""
-    reshaped = {update.id.original for update in depsgraph.updates
-                if isinstance(update.id, (bpy.types.Object, bpy.types.Mesh)) and update.is_updated_geometry}
+    reshaped = {update.id.original for update in depsgraph.updates if update.is_updated_geometry}
     moved = {update.id.original for update in depsgraph.updates
              if isinstance(update.id, bpy.types.Object) and update.is_updated_transform}
     if not reshaped and not moved:
@@ -326,6 +348,10 @@ def follow_drawings(scene, depsgraph):
         mesh_obj = settings.mesh
         if settings.building or mesh_obj is None:
             continue
+        pencil = settings.pencil if settings.kind == 'GPENCIL' else None
+        if pencil is not None and (pencil in reshaped or pencil.data in reshaped):
+            _pending.add(obj.session_uid)
+            _reread.add(obj.session_uid)
         if (settings.anchor in moved or mesh_obj in moved or mesh_obj in reshaped
                 or mesh_obj.data in reshaped):
             _pending.add(obj.session_uid)
@@ -348,16 +374,18 @@ def _flush_when_quiet():
 
 def flush(depsgraph=None):
     """Re-map the drawings marked since the last flush (not those on a mesh in Edit Mode)."""
-    marked = set(_pending)
+    marked, strokes_changed = set(_pending), set(_reread)
     _pending.clear()
+    _reread.clear()
     for obj in bpy.data.objects:
         if obj.session_uid in marked and is_live_drawing(obj):
             mesh_obj = getattr(obj, SETTINGS).mesh
             if mesh_obj is not None and mesh_obj.mode != 'EDIT':
-                remap(obj, depsgraph)
+                (reread if obj.session_uid in strokes_changed else remap)(obj, depsgraph)
 
 
 def unregister():
     _pending.clear()
+    _reread.clear()
     if bpy.app.timers.is_registered(_flush_when_quiet):
         bpy.app.timers.unregister(_flush_when_quiet)

@@ -15,6 +15,12 @@ def _remap(self, context):
         drawings.remap(self.id_data)
 
 
+def _reread(self, context):
+    """A changed Grease Pencil object or plane reads the strokes again, then re-maps."""
+    if self.kind != 'NONE' and not self.building:
+        drawings.reread(self.id_data)
+
+
 class MBEZIER_PG_drawing(bpy.types.PropertyGroup):
     kind: EnumProperty(name="Kind", items=(('NONE', "None", "Not a drawing on a mesh"),
                                            ('SVG', "SVG", "The paths and shapes of an SVG file"),
@@ -26,7 +32,13 @@ class MBEZIER_PG_drawing(bpy.types.PropertyGroup):
                             description="The object the drawing is placed round: its location (on the surface), "
                                         "its X axis (the drawing's x direction) and its scale")
     source: StringProperty(name="Source", subtype='FILE_PATH',
-                           description="The file or object the strokes were read from (read once, kept below)")
+                           description="The file or object the strokes were read from (kept below as read)")
+    pencil: PointerProperty(name="Grease Pencil", type=bpy.types.Object, update=_reread,
+                            poll=lambda _, obj: drawings.is_pencil(obj),
+                            description="The Grease Pencil object the strokes are read from: editing its strokes "
+                                        "draws them again")
+    plane: EnumProperty(name="Plane", items=drawings.PLANE_ITEMS, default='AUTO', update=_reread,
+                        description="Which plane of the Grease Pencil object's own space the strokes are read in")
     strokes: StringProperty(name="Strokes", options={'HIDDEN'},
                             description="The drawing's 2D strokes, as read (JSON: segments of control points)")
     size: FloatProperty(name="Size", default=0.5, min=1e-6, subtype='DISTANCE', update=_remap,

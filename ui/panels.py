@@ -250,6 +250,9 @@ class VIEW3D_PT_manifold_bezier_drawing(SidebarPanel, bpy.types.Panel):
         settings = context.active_object.manifold_bezier_drawing_settings
         for name in ("mesh", "anchor", "size", "rotation", "geodesic", "samples"):
             layout.prop(settings, name)
+        if settings.kind == 'GPENCIL':
+            layout.prop(settings, "pencil")
+            layout.prop(settings, "plane")
         if settings.source:
             layout.label(text=f"From {bpy.path.basename(settings.source) or settings.source}", icon='FILE')
         if settings.status:

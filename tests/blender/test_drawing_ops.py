@@ -188,6 +188,42 @@ def test_a_grease_pencil_square_drawn_on_a_plane_is_the_square(scene):
     assert np.abs(moved[:, :2] - (expected + (-0.5, 0.0))).max() < 1e-5
 
 
+def pencil_stroke_points(pencil, index):
+    """Point positions (k, 3) of a Grease Pencil object's stroke, and a setter for them."""
+    frame = pencil.data.layers.active.frames[0]
+    stroke = (frame.drawing.strokes if hasattr(frame, "drawing") else frame.strokes)[index]
+    field = "position" if hasattr(stroke.points[0], "position") else "co"
+
+    def set_points(points):
+        for point, position in zip(stroke.points, points):
+            setattr(point, field, position)
+        pencil.data.update_tag()                       # as Blender's drawing tools do
+
+    return np.array([getattr(p, field)[:] for p in stroke.points]), set_points
+
+
+def test_editing_the_grease_pencil_draws_it_again(scene):
+    plane = grid(scene)
+    square = [(0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)]
+    pencil = pencil_object([(square, True), ([(0, 0, 0), (1, 0, 1)], False)])
+    bpy.context.view_layer.objects.active = plane
+    bpy.context.scene.cursor.location = (0.3, 0.2, 0.0)
+    assert bpy.ops.mbezier.draw_grease_pencil_on_mesh('EXEC_DEFAULT', pencil=pencil.name, size=1.0) == {'FINISHED'}
+    drawing = bpy.context.active_object
+    settings = drawing.manifold_bezier_drawing_settings
+    assert settings.pencil == pencil and settings.plane == 'AUTO'
+    _, set_diagonal = pencil_stroke_points(pencil, 1)
+    set_diagonal([(0, 0, 0), (1, 0, 0.5)])                         # the square's size stays the drawing's
+    points = world_points(drawing)
+    assert np.abs(points[-1, :2] - (0.5 + 0.3, 0.0 + 0.2)).max() < 1e-5
+    before = points.copy()
+    settings.plane = 'XY'                                          # seen from above, the square is a line
+    above = world_points(drawing)
+    assert settings.status == "" and np.ptp(above[:, 1]) < 1e-5 and np.ptp(above[:, 0]) == pytest.approx(1, abs=1e-5)
+    settings.plane = 'XZ'
+    assert settings.status == "" and np.abs(world_points(drawing) - before).max() < 1e-6
+
+
 def test_grease_pencil_planes_and_errors(scene):
     plane = grid(scene)
     top = pencil_object([([(0, 0, 0), (2, 0, 0), (2, 1, 0)], False)], "Top")
