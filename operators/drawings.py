@@ -21,17 +21,18 @@ from mathutils import Matrix
 from .. import manifolds
 from ..manifolds import svg_paths
 from ..manifolds.mesh.drawings import Placement, angle_of, map_drawing
+from . import live
 from .blender_io import new_curve_object
 from .curve_state import place_on
 from .cutting import DRAWING
-from .live import UPDATE_DELAY, WORKER
+from .live import FAST_SHARE, UPDATE_DELAY, WORKER
 from .mesh_curves import GEODESIC_ITEMS
+from .mesh_reading import read_geometry, shape_for
+from .sphere_curves import updates_suspended
 
 #: The geodesics a drawing's segments may take, by name (not by place in GEODESIC_ITEMS, whose
 #: order is the panel's and grows).
 DRAWING_GEODESICS = tuple(item for item in GEODESIC_ITEMS if item[0] in ('SHORTEST', 'STRAIGHTEST'))
-from .mesh_reading import read_geometry, shape_for
-from .sphere_curves import updates_suspended
 
 SETTINGS = "manifold_bezier_drawing_settings"
 
@@ -71,12 +72,21 @@ def strokes_from_text(text):
 
 def map_strokes(strokes, mesh_obj, anchor_matrix, size, rotation, geodesic, samples, depsgraph):
     """The strokes mapped onto the mesh round the point of its surface closest to the anchor's
-    location, x along the anchor's X axis (its Y axis turned where X is along the normal),
-    the longer side `size` times the anchor's X scale. Returns (lines [(positions (k, 3) in the
-    mesh's world shape, closed)], geometry)."""
-    geometry = read_geometry(mesh_obj, depsgraph)
+    location, at once (`drawing_job`). Returns (lines [(positions (k, 3) in the mesh's world
+    shape, closed)], geometry)."""
+    job = drawing_job(read_geometry(mesh_obj, depsgraph), strokes, anchor_matrix, size, rotation, geodesic, samples)
+    with WORKER.engine():
+        return job(lambda: False)
+
+
+def drawing_job(geometry, strokes, anchor_matrix, size, rotation, geodesic, samples, progress=None,
+                fast_first=False):
+    """The engine work of mapping a drawing (no bpy: for the worker thread): round the point of
+    the surface closest to the anchor's location, x along the anchor's X axis (its Y axis turned
+    where X is along the normal), the longer side `size` times the anchor's X scale. Returns
+    (lines, geometry) as `map_strokes`. With `fast_first`, a drawing by Shortest geodesics is
+    first made from Locally Shortest ones and handed back early, as a curve's update is."""
     matrix = np.array(anchor_matrix, dtype=np.float64)
-    cursor = geometry.from_world(matrix[:3, 3])
     scale = float(np.linalg.norm(matrix[:3, 0]))
     if not scale > 0:
         raise manifolds.ManifoldError("the drawing's anchor has a scale of 0")
@@ -84,16 +94,34 @@ def map_strokes(strokes, mesh_obj, anchor_matrix, size, rotation, geodesic, samp
     extent = float(np.max(high - low))
     if extent <= 0:
         raise manifolds.ManifoldError("the drawing has no extent")
-    with WORKER.engine():
+    report = progress or (lambda done: None)
+
+    def mapped(should_stop, geodesic_name, share):
         surface = shape_for(geometry).surface
-        anchor = surface.closest_points(cursor)[0][0]
+        surface.should_stop = should_stop
         try:
-            turn = angle_of(surface, anchor, geometry.rotation.T @ matrix[:3, 0])
-        except manifolds.ManifoldError:
-            turn = angle_of(surface, anchor, geometry.rotation.T @ matrix[:3, 1]) - math.pi / 2
-        placement = Placement(tuple((low + high) / 2), turn + rotation, size * scale / extent)
-        mapped = map_drawing(surface, anchor, strokes, placement, geodesic, samples)
-        return [(surface.positions(points), closed) for points, closed in mapped], geometry
+            anchor = surface.closest_points(geometry.from_world(matrix[:3, 3]))[0][0]
+            try:
+                turn = angle_of(surface, anchor, geometry.rotation.T @ matrix[:3, 0])
+            except manifolds.ManifoldError:
+                turn = angle_of(surface, anchor, geometry.rotation.T @ matrix[:3, 1]) - math.pi / 2
+            placement = Placement(tuple((low + high) / 2), turn + rotation, size * scale / extent)
+            lines = map_drawing(surface, anchor, strokes, placement, geodesic_name, samples,
+                                lambda done: report(share[0] + (share[1] - share[0]) * done))
+        finally:
+            surface.should_stop = None
+        return [(surface.positions(points), closed) for points, closed in lines], geometry
+
+    def at_once(should_stop):
+        return mapped(should_stop, geodesic, (0.0, 1.0))
+
+    def fast_then_exact(should_stop):
+        surface = shape_for(geometry).surface
+        if surface.locally_shortest_geodesic is not surface.geodesic:
+            yield mapped(should_stop, 'LOCALLY_SHORTEST', (0.0, FAST_SHARE))
+        return mapped(should_stop, geodesic, (FAST_SHARE, 1.0))
+
+    return fast_then_exact if fast_first and geodesic == 'SHORTEST' else at_once
 
 
 def is_live_drawing(obj):
@@ -101,36 +129,84 @@ def is_live_drawing(obj):
     return settings is not None and settings.kind != 'NONE' and obj.type == 'CURVE'
 
 
+def _settings_for_mapping(obj, depsgraph):
+    """(strokes, the mesh's geometry, the anchor's matrix) of a live drawing, read now; raises
+    ManifoldError where something it needs is gone."""
+    settings = getattr(obj, SETTINGS)
+    if settings.mesh is None or settings.mesh.type != 'MESH':
+        raise manifolds.ManifoldError("the drawing's mesh is gone")
+    if settings.anchor is None:
+        raise manifolds.ManifoldError("the drawing's anchor is gone: choose another object as its anchor")
+    geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
+    return strokes_from_text(settings.strokes), geometry, settings.anchor.matrix_world
+
+
+def _failed(settings, error):
+    if settings.status != str(error):
+        settings.status = str(error)
+    return settings.status
+
+
 def remap(obj, depsgraph=None):
     """Map a live drawing again from its settings, at once. Returns an error text (kept in the
     settings' status) or ""; on failure the drawing keeps its last shape."""
     settings = getattr(obj, SETTINGS)
+    WORKER.supersede(live.key(obj))
     try:
-        if settings.mesh is None or settings.mesh.type != 'MESH':
-            raise manifolds.ManifoldError("the drawing's mesh is gone")
-        if settings.anchor is None:
-            raise manifolds.ManifoldError("the drawing's anchor is gone: choose another object as its anchor")
-        lines, geometry = map_strokes(strokes_from_text(settings.strokes), settings.mesh, settings.anchor.matrix_world,
-                                      settings.size, settings.rotation, settings.geodesic, settings.samples,
-                                      depsgraph or bpy.context.evaluated_depsgraph_get())
+        strokes, geometry, matrix = _settings_for_mapping(obj, depsgraph)
+        job = drawing_job(geometry, strokes, matrix, settings.size, settings.rotation, settings.geodesic,
+                          settings.samples)
+        with WORKER.engine():
+            result = job(lambda: False)
     except manifolds.ManifoldError as error:
-        if settings.status != str(error):
-            settings.status = str(error)
-        return settings.status
+        return _failed(settings, error)
+    keep_mapped(obj, result)
+    return settings.status
+
+
+def remap_later(obj, depsgraph=None):
+    """Map a live drawing again after a change: in the worker thread (its result kept by
+    `keep_mapped` on the main thread, a Shortest drawing first by Locally Shortest paths), or at
+    once in background mode. Returns an error text found on the main thread, or ""."""
+    if not live.in_worker():
+        return remap(obj, depsgraph)
+    settings = getattr(obj, SETTINGS)
+    try:
+        strokes, geometry, matrix = _settings_for_mapping(obj, depsgraph)
+        job = drawing_job(geometry, strokes, matrix, settings.size, settings.rotation, settings.geodesic,
+                          settings.samples, live.reporter(live.key(obj)), fast_first=True)
+    except manifolds.ManifoldError as error:
+        return _failed(settings, error)
+    live.submit(live.key(obj), job)
+    return ""
+
+
+def keep_mapped(obj, result, early=False):
+    """Show a drawing's mapping (lines, geometry), or the error it ended in."""
+    settings = getattr(obj, SETTINGS)
+    if isinstance(result, manifolds.ManifoldError):
+        _failed(settings, result)
+        return
+    if isinstance(result, Exception):
+        _failed(settings, f"the update failed: {result!r}")
+        return
+    lines, geometry = result
+    if settings.mesh is None:
+        return
     write_strokes(obj.data, lines)
     place_on(obj, settings.mesh, geometry.stretch)
     if settings.status:
         settings.status = ""
-    return ""
 
 
 def reread(obj, depsgraph=None):
-    """Read a Grease Pencil drawing's strokes again from its Grease Pencil object and re-map it.
+    """Read a Grease Pencil drawing's strokes again from its Grease Pencil object and re-map it
+    (`remap_later`).
     Returns an error text (kept in the settings' status) or ""; on failure the drawing keeps its
     last strokes and shape."""
     settings = getattr(obj, SETTINGS)
     if settings.kind != 'GPENCIL' or settings.pencil is None:
-        return remap(obj, depsgraph)
+        return remap_later(obj, depsgraph)
     try:
         strokes = pencil_strokes(settings.pencil, bpy.context.scene.frame_current, settings.plane)
     except manifolds.ManifoldError as error:
@@ -139,7 +215,7 @@ def reread(obj, depsgraph=None):
         return settings.status
     with updates_suspended(settings):
         settings.strokes = strokes_to_text(strokes)
-    return remap(obj, depsgraph)
+    return remap_later(obj, depsgraph)
 
 
 def new_drawing(context, mesh_obj, strokes, kind, source, size, rotation, geodesic, samples):
@@ -325,6 +401,7 @@ class MBEZIER_OT_draw_grease_pencil_on_mesh(Placing, bpy.types.Operator):
 
 
 classes = (MBEZIER_OT_draw_svg_on_mesh, MBEZIER_OT_draw_grease_pencil_on_mesh)
+live.KEEPERS["drawing"] = (is_live_drawing, keep_mapped)
 
 _pending = set()        # session_uid of drawings to re-map once the changes pause
 _reread = set()         # of those, the ones whose Grease Pencil strokes changed
@@ -381,7 +458,7 @@ def flush(depsgraph=None):
         if obj.session_uid in marked and is_live_drawing(obj):
             mesh_obj = getattr(obj, SETTINGS).mesh
             if mesh_obj is not None and mesh_obj.mode != 'EDIT':
-                (reread if obj.session_uid in strokes_changed else remap)(obj, depsgraph)
+                (reread if obj.session_uid in strokes_changed else remap_later)(obj, depsgraph)
 
 
 def unregister():

@@ -42,6 +42,9 @@ UPDATES_IN_WORKER = None
 _started = {}
 PROGRESS = {}
 made = {}
+#: Other live objects whose work goes through the same worker, by kind: (whether an object is one,
+#: how to keep a result of its work: keep(obj, result or exception, early)).
+KEEPERS = {}
 
 
 def key(obj):
@@ -89,7 +92,8 @@ def rebuild_curve(obj, force=False):
     return sphere_curves.rebuild(obj)
 
 
-def _in_worker(asynchronous):
+def in_worker(asynchronous=None):
+    """Whether live work goes to the worker thread (`asynchronous` None: the default)."""
     if asynchronous is not None:
         return asynchronous
     return not bpy.app.background if UPDATES_IN_WORKER is None else UPDATES_IN_WORKER
@@ -102,7 +106,7 @@ def rebuild_later(obj, depsgraph=None, asynchronous=None, geometry=None):
     settings = obj.manifold_bezier
     if settings.kind != 'MESH':
         return sphere_curves.rebuild(obj)
-    if not _in_worker(asynchronous):
+    if not in_worker(asynchronous):
         return rebuild(obj, depsgraph, geometry)
     if mesh_gone(obj):
         return _failed(obj, settings.status)
@@ -114,6 +118,11 @@ def rebuild_later(obj, depsgraph=None, asynchronous=None, geometry=None):
         return _failed(obj, error)
     submit(key(obj), curve_job(key(obj), geometry, stored_controls(settings), options))
     return ""
+
+
+def keeper(obj):
+    """How to keep a result of the worker for `obj` when it is one of KEEPERS' kinds, or None."""
+    return next((keep for owns, keep in KEEPERS.values() if obj is not None and owns(obj)), None)
 
 
 def submit(job_key, work):
@@ -183,6 +192,10 @@ def apply_finished():
                 made[uid] = result
             continue
         obj = objects.get(uid)
+        keep = keeper(obj)
+        if keep is not None:
+            keep(obj, result, early)
+            continue
         if not is_live(obj) or mesh_gone(obj):
             continue
         if isinstance(result, manifolds.ManifoldError):
@@ -213,6 +226,7 @@ def progress_of(obj):
 
 
 CANCELLED = "the update was cancelled: the curve shows its last shape (change a setting or Rebuild Curve to try again)"
+CANCELLED_OTHER = "the update was cancelled: it shows its last shape (change a setting to try again)"
 
 
 def cancel_updates():
@@ -225,7 +239,10 @@ def cancel_updates():
         _started.pop(job_key, None)
         PROGRESS.pop(job_key, None)
         obj = objects.get(job_key)
-        if is_live(obj):
+        keep = keeper(obj)
+        if keep is not None:
+            keep(obj, manifolds.ManifoldError(CANCELLED_OTHER), False)
+        elif is_live(obj):
             obj.manifold_bezier.status = CANCELLED
     return len(pending)
 
@@ -394,7 +411,7 @@ def flush(depsgraph=None, asynchronous=None):
     """Rebuild the curves marked since the last flush whose inputs changed, reading each mesh
     once (in the worker thread outside background mode). Curves on a mesh in Edit Mode wait:
     leaving Edit Mode marks them again."""
-    asynchronous = _in_worker(asynchronous)
+    asynchronous = in_worker(asynchronous)
     marked = set(_pending)
     _pending.clear()
     by_mesh = {}

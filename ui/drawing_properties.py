@@ -12,7 +12,7 @@ from ..operators import drawings
 def _remap(self, context):
     """A changed setting re-maps the drawing (not while the settings are being filled in)."""
     if self.kind != 'NONE' and not self.building:
-        drawings.remap(self.id_data)
+        drawings.remap_later(self.id_data)
 
 
 def _reread(self, context):

@@ -32,6 +32,19 @@ def managed(context, object_type, settings_name):
     return settings if settings.kind != 'NONE' else None
 
 
+def updating_row(layout, obj, geodesic, what="curve"):
+    """How far an update of the object (a `what`) in the worker thread is, with Cancel (nothing
+    when none)."""
+    if not live.updating(obj):
+        return
+    row = layout.row()
+    done = live.progress_of(obj)
+    exact_next = geodesic == 'SHORTEST' and done >= live.FAST_SHARE
+    row.label(text=f"Locally shortest shown, exact {what} {done:.0%}" if exact_next else f"Updating… {done:.0%}",
+              icon='TIME')
+    row.operator("mbezier.cancel_updates", text="Cancel", icon='CANCEL')
+
+
 class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
     bl_label = "Manifold Bézier"
 
@@ -87,13 +100,8 @@ class VIEW3D_PT_manifold_bezier(SidebarPanel, bpy.types.Panel):
         else:
             layout.prop(settings, "radius")
         layout.prop(obj.data, "bevel_depth")
-        if settings.kind == 'MESH' and live.updating(obj):
-            row = layout.row()
-            done = live.progress_of(obj)
-            exact_next = settings.geodesic == 'SHORTEST' and done >= live.FAST_SHARE
-            row.label(text=f"Locally shortest shown, exact curve {done:.0%}" if exact_next else f"Updating… {done:.0%}",
-                      icon='TIME')
-            row.operator("mbezier.cancel_updates", text="Cancel", icon='CANCEL')
+        if settings.kind == 'MESH':
+            updating_row(layout, obj, settings.geodesic)
         if settings.status:
             paragraph(layout, context, settings.status, 'ERROR')
         if settings.note:
@@ -250,6 +258,7 @@ class VIEW3D_PT_manifold_bezier_drawing(SidebarPanel, bpy.types.Panel):
         settings = context.active_object.manifold_bezier_drawing_settings
         for name in ("mesh", "anchor", "size", "rotation", "geodesic", "samples"):
             layout.prop(settings, name)
+        updating_row(layout, context.active_object, settings.geodesic, "drawing")
         if settings.kind == 'GPENCIL':
             layout.prop(settings, "pencil")
             layout.prop(settings, "plane")

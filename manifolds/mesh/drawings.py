@@ -44,22 +44,36 @@ def map_points(surface, anchor, points, placement=Placement()):
     return surface.exp(np.broadcast_to(anchor, (len(vectors), 4)), vectors)
 
 
-def map_drawing(surface, anchor, strokes, placement=Placement(), geodesic="SHORTEST", samples=16):
+def map_drawing(surface, anchor, strokes, placement=Placement(), geodesic="SHORTEST", samples=16, progress=None):
     """Each stroke (svg_paths.Stroke) as a polyline of surface points (m, 4): its segments'
     control points mapped, each segment then evaluated as a de Casteljau curve on the surface at
-    `samples` parameters (junctions not repeated). Returns [(points, closed)]."""
+    `samples` parameters (junctions not repeated). Returns [(points, closed)]. The control points
+    of the whole drawing are mapped at once, and the segments of one degree evaluated together
+    (their geodesics searched in the same batches); `progress` hears the share done."""
     if samples < 2:
         raise ManifoldError(f"drawing: need at least 2 samples per segment, got {samples}")
     phi = geodesic_function(surface, geodesic)
     t = np.linspace(0.0, 1.0, int(samples))
-    out = []
+    segments = [np.asarray(segment, dtype=np.float64).reshape(-1, 2) for stroke in strokes for segment in stroke.segments]
+    if not segments:
+        return [(np.zeros((0, 4)), stroke.closed) for stroke in strokes]
+    mapped = map_points(surface, anchor, np.concatenate(segments), placement)
+    starts = np.cumsum([0] + [len(segment) for segment in segments])
+    curves = [None] * len(segments)
+    degrees = sorted({len(segment) for segment in segments})
+    for done, count in enumerate(degrees):
+        chosen = [i for i, segment in enumerate(segments) if len(segment) == count]
+        controls = np.stack([mapped[starts[i]:starts[i + 1]] for i in chosen])
+        for i, curve in zip(chosen, bezier(phi, controls, t)):
+            curves[i] = curve
+        if progress is not None:
+            progress((done + 1) / len(degrees))
+    out, next_segment = [], 0
     for stroke in strokes:
-        parts = []
-        for segment in stroke.segments:
-            controls = map_points(surface, anchor, segment, placement)
-            curve = bezier(phi, controls, t)
-            parts.append(curve if not parts else curve[1:])
-        out.append((np.concatenate(parts), stroke.closed))
+        parts = curves[next_segment:next_segment + len(stroke.segments)]
+        next_segment += len(stroke.segments)
+        joined = np.concatenate([parts[0]] + [part[1:] for part in parts[1:]]) if parts else np.zeros((0, 4))
+        out.append((joined, stroke.closed))
     return out
 
 

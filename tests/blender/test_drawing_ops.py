@@ -7,6 +7,9 @@ import numpy as np
 import pytest
 from mathutils.bvhtree import BVHTree
 
+from test_live_updates import in_worker  # noqa: F401  (the fixture)
+from test_mesh_curve_ops import extension
+
 SQUARE = ('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 H 1 V 1 H 0 Z"/>'
           '<path d="M 0 0 C 0.3 1 0.7 1 1 0"/></svg>')
 
@@ -93,6 +96,33 @@ def test_settings_and_mesh_edits_map_it_again(sphere, tmp_path):
     stretched = world_points(drawing)
     assert distance_to(sphere, stretched) < 1e-6
     assert settings.status == ""
+
+
+def test_a_drawing_maps_again_in_the_worker_locally_shortest_first(sphere, tmp_path, in_worker, monkeypatch):
+    """Outside background mode a drawing maps again in the worker thread, as a curve updates: the
+    viewport keeps the old drawing until the main thread keeps the result; a Shortest drawing
+    comes first from Locally Shortest paths, then exactly, as mapping it at once does."""
+    sphere.modifiers.new("Displace", 'DISPLACE').strength = 0.1              # not a sphere: paths differ
+    bpy.context.scene.cursor.location = (0.0, 0.0, 1.0)
+    drawing = draw(tmp_path, size=0.8, samples=6)
+    before = world_points(drawing)
+    drawing.manifold_bezier_drawing_settings.anchor.location = (0.3, 0.0, 1.0)
+    bpy.context.view_layer.update()                                          # the handler submits it
+    assert in_worker.WORKER.wait(120)
+    assert np.array_equal(world_points(drawing), before)                     # not kept yet
+    results = in_worker.WORKER.finished()
+    assert [type(r).__name__ for _, r in results] == ["Early", "tuple"]
+    early, final = results
+    monkeypatch.setattr(in_worker.WORKER, "finished", lambda: [early])
+    in_worker.apply_finished()
+    fast = world_points(drawing)
+    assert np.abs(fast - before).max() > 0.1 and distance_to(sphere, fast) < 1e-5
+    monkeypatch.setattr(in_worker.WORKER, "finished", lambda: [final])
+    in_worker.apply_finished()
+    exact = world_points(drawing)
+    monkeypatch.undo()
+    assert extension("operators.drawings").remap(drawing) == ""                # mapped at once, the same
+    assert np.abs(world_points(drawing) - exact).max() < 1e-6 and np.abs(exact - fast).max() > 0
 
 
 def test_a_lost_anchor_says_so_and_keeps_the_drawing(sphere, tmp_path):
