@@ -1,6 +1,7 @@
 """The README's picture of Cut Curve into Mesh: a closed live curve and an SVG star drawn on a
 torus, each cut into the mesh and the region it bounds coloured (selected by the cut, given a
-material), rendered with Workbench to docs/images/cut.png (720 × 480).
+material), and an open curve over the front cut in with a round groove (its strip coloured),
+rendered with Workbench to docs/images/cut.png (720 × 480).
     python dev/render_cut_picture.py [out.png]   (with a bpy environment's python)"""
 
 import math
@@ -52,6 +53,24 @@ def colour_cut(mesh, index, along=None, within=0.0):
     mesh.polygons.foreach_set("material_index", indices)
 
 
+def live_curve(torus, positions, **options):
+    """A live curve on the torus through empties at `positions`, active."""
+    for i, location in enumerate(positions):
+        empty = bpy.data.objects.new(f"Empty.{i:03d}", None)
+        empty.location = tuple(location)
+        bpy.context.collection.objects.link(empty)
+    select_only(torus)
+    for obj in bpy.data.objects:
+        if obj.type == 'EMPTY':
+            obj.select_set(True)
+    bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', offset=0.0, **options)
+    curve = bpy.context.active_object
+    for obj in [o for o in bpy.data.objects if o.type == 'EMPTY']:
+        bpy.data.objects.remove(obj)
+    select_only(curve)
+    return curve
+
+
 def main(out):
     sandbox.enable()
     from bl_ext.user_default.manifold_bezier.figures import stage
@@ -61,21 +80,11 @@ def main(out):
     stage.paint(torus, (0.85, 0.80, 0.72), "Torus")
     torus.data.materials.append(stage.material("Groove", (0.10, 0.22, 0.45)))
     torus.data.materials.append(stage.material("Region", (0.85, 0.35, 0.15)))
+    torus.data.materials.append(stage.material("Panel line", (0.18, 0.18, 0.20)))
     angles = np.linspace(0, 2 * np.pi, 6)[:-1]
-    for i, angle in enumerate(angles):                      # a closed loop on the right, over the top
-        empty = bpy.data.objects.new(f"Empty.{i:03d}", None)
-        radius = 0.36 * (1.0 + 0.25 * math.cos(2 * angle))
-        empty.location = (0.95 + radius * math.cos(angle), -0.45 + radius * math.sin(angle), 0.45)
-        bpy.context.collection.objects.link(empty)
-    select_only(torus)
-    for obj in bpy.data.objects:
-        if obj.type == 'EMPTY':
-            obj.select_set(True)
-    bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', cyclic=True, samples=96, offset=0.0)
-    curve = bpy.context.active_object
-    for obj in [o for o in bpy.data.objects if o.type == 'EMPTY']:
-        bpy.data.objects.remove(obj)
-    select_only(curve)
+    radii = 0.36 * (1.0 + 0.25 * np.cos(2 * angles))          # a closed loop on the right, over the top
+    loop = np.stack([0.95 + radii * np.cos(angles), -0.45 + radii * np.sin(angles), np.full(5, 0.45)], axis=1)
+    curve = live_curve(torus, loop, cyclic=True, samples=96)
     assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', select=True) == {'FINISHED'}
     colour_cut(torus.data, 1)
     svg = os.path.join(bpy.app.tempdir, "star.svg")
@@ -87,7 +96,14 @@ def main(out):
     drawing = bpy.context.active_object
     assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', select=True) == {'FINISHED'}
     colour_cut(torus.data, 2)
-    for obj in (curve, drawing, drawing.manifold_bezier_drawing_settings.anchor):
+    sweep = np.radians([-160.0, -125.0, -95.0, -60.0])         # an open curve over the front, grooved
+    front = np.stack([1.05 * np.cos(sweep), 1.05 * np.sin(sweep), [0.30, 0.40, 0.36, 0.40]], axis=1)
+    panel = live_curve(torus, front, samples=96)
+    line = world_polyline(panel)[:-1]
+    assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', groove_width=0.07, groove_depth=0.025,
+                                               groove_profile='ROUND', select=False) == {'FINISHED'}
+    colour_cut(torus.data, 3, along=line, within=0.035)
+    for obj in (curve, drawing, drawing.manifold_bezier_drawing_settings.anchor, panel):
         obj.hide_render = True
     stage.camera((0.3, -3.0, 2.6), (0.0, -0.1, -0.1), lens=42.0)
     stage.configure((720, 480), 16, "workbench")

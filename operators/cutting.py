@@ -113,6 +113,26 @@ def edge_flags(mesh, edges, name, value=True):
     mesh.edges.foreach_set(name, flags)
 
 
+#: Blender's own attributes: a cut or a band does not take their names for its data.
+BLENDER_ATTRIBUTES = {"position", "sharp_face", "sharp_edge", "material_index", "crease_vert", "crease_edge",
+                      "bevel_weight_vert", "bevel_weight_edge", "freestyle_edge", "freestyle_face", "radius", "id",
+                      "normal", "velocity", FACE_SETS}
+
+
+def check_attribute_name(mesh, name, domain, data_type, what):
+    """Refuse a name for an attribute of ours that is Blender's own, or the mesh's for other data
+    (a UV map, a colour), before anything is changed."""
+    if not name:
+        return
+    if name.startswith(".") or name in BLENDER_ATTRIBUTES:
+        raise manifolds.ManifoldError(f"{what} {name!r} is one of Blender's own attributes: choose another name")
+    found = mesh.attributes.get(name)
+    if found is not None and (found.domain != domain or found.data_type != data_type):
+        raise manifolds.ManifoldError(
+            f"{what} {name!r}: {mesh.name} has an attribute of that name holding other data "
+            f"({found.data_type.lower().replace('_', ' ')} per {found.domain.lower()}); choose another name")
+
+
 def attribute(mesh, name, domain, data_type):
     """The mesh attribute `name` of this domain and type, made (or remade) as needed."""
     found = mesh.attributes.get(name)
@@ -123,12 +143,15 @@ def attribute(mesh, name, domain, data_type):
 
 
 def vertex_group(obj, name, vertices, weights):
-    """The vertex group `name` holding exactly `vertices` with `weights`."""
-    group = obj.vertex_groups.get(name) or obj.vertex_groups.new(name=name)
+    """The vertex group `name` holding exactly `vertices` with `weights`. Returns a note for the
+    report where a group of that name held others before ("" otherwise)."""
+    group = obj.vertex_groups.get(name)
+    note = f"; vertex group {name!r} held other vertices before: now only these" if group is not None else ""
+    group = group or obj.vertex_groups.new(name=name)
     group.remove(list(range(len(obj.data.vertices))))
     for vertex, weight in zip(np.asarray(vertices).tolist(), np.asarray(weights).tolist()):
         group.add([vertex], weight, 'REPLACE')
-    return group
+    return note
 
 
 class CurveOnMeshOperator:
@@ -218,6 +241,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                 mesh_obj = obj.parent
                 shape, curves = drawing_on_surface(context, obj)
             closed = len(curves) == 1 and curves[0][1]
+            check_attribute_name(mesh_obj.data, self.edge_attribute, 'EDGE', 'BOOLEAN', "Edge Attribute")
             local = check_same_mesh(mesh_obj, shape.geometry)
             polygons = read_polygons(mesh_obj.data, shape.geometry.vertices)
             with WORKER.engine():
@@ -226,7 +250,8 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                 guides, levels, distance = [], None, None
                 if self.groove_width > 0:
                     guides, levels, distance = grooves.level_lines(polygons, shape.surface, tracks,
-                                                                   self.groove_width, self.groove_profile)
+                                                                   self.groove_width, self.groove_profile,
+                                                                   snap=FLOAT32_DISSOLVE)
                 result = cut(polygons, shape.surface, tracks, triangulated=self.triangulate,
                              dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE, guides=guides)
         except manifolds.ManifoldError as error:
@@ -236,7 +261,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         bounds_nothing = result.region is not None and len(region) == len(mesh_obj.data.polygons)
         if bounds_nothing:                           # a loop round a torus's tube: both sides are one
             result.region, region = None, np.zeros(0, dtype=np.int64)
-        self._mark(mesh_obj, edges, region, result, closed)
+        note = self._mark(mesh_obj, edges, region, result, closed)
         if self.split and len(edges):
             _split(mesh_obj.data, edges)
         if self.groove_width > 0:
@@ -251,16 +276,19 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                                      "selected")
         else:
             self.report({'INFO'}, f"Cut into {mesh_obj.name}: {len(result.vertex_edge)} new vertices, {len(edges)} "
-                                  "edges along the curve" + (f", {len(region)} faces inside it" if closed else ""))
+                                  "edges along the curve" + (f", {len(region)} faces inside it" if closed else "")
+                        + note)
         return {'FINISHED'}
 
     def _mark(self, mesh_obj, edges, region, result, closed):
+        """Mark the new edges and the region as asked. Returns a note for the report."""
         mesh = mesh_obj.data
+        note = ""
         if self.mark_seam:
             edge_flags(mesh, edges, "use_seam")
         if self.mark_sharp:
             edge_flags(mesh, edges, "use_edge_sharp")
-        if self.mark_freestyle and hasattr(bpy.types.MeshEdge, "use_freestyle_mark"):
+        if self.mark_freestyle and "use_freestyle_mark" in bpy.types.MeshEdge.bl_rna.properties:     # 4.x
             edge_flags(mesh, edges, "use_freestyle_mark")
         elif self.mark_freestyle:
             _set_edges(attribute(mesh, "freestyle_edge", 'EDGE', 'BOOLEAN'), edges, True)
@@ -286,14 +314,17 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
             mesh.vertices.foreach_set("select", picked)
         if self.region_group and len(region):
             inside = np.unique(result.polygons.loop_vertex[np.isin(result.polygons.loop_face, region)])
-            vertex_group(mesh_obj, self.region_group, inside, np.ones(len(inside)))
+            note = vertex_group(mesh_obj, self.region_group, inside, np.ones(len(inside)))
         if self.face_set and len(region):
+            new_sets = mesh.attributes.get(FACE_SETS) is None
             sets = attribute(mesh, FACE_SETS, 'FACE', 'INT')
-            values = np.zeros(len(mesh.polygons), dtype=np.int32)
-            sets.data.foreach_get("value", values)
-            values[region] = max(int(values.max(initial=0)), 1) + 1     # 1 is the set of faces without one
+            values = np.ones(len(mesh.polygons), dtype=np.int32)   # 1: the set of faces without one
+            if not new_sets:
+                sets.data.foreach_get("value", values)
+            values[region] = max(int(values.max(initial=0)), 1) + 1
             sets.data.foreach_set("value", values)
         mesh.update()
+        return note
 
 
 def _set_edges(layer, edges, value, clear=False):
@@ -338,7 +369,7 @@ class MBEZIER_OT_geodesic_band(CurveOnMeshOperator, bpy.types.Operator):
                       "mask, a modifier weight, a painting stencil)")
     bl_options = {'REGISTER', 'UNDO'}
 
-    radius: FloatProperty(name="Radius", default=0.2, min=1e-6, subtype='DISTANCE',
+    radius: FloatProperty(name="Radius", default=0.2, min=0.0, subtype='DISTANCE',
                           description="How far from the curve the band reaches, over the surface")
     falloff: EnumProperty(name="Falloff", items=FALLOFF_ITEMS, default='SMOOTH',
                           description="How the group's weight falls from 1 on the curve to 0 at the radius")
@@ -352,6 +383,12 @@ class MBEZIER_OT_geodesic_band(CurveOnMeshOperator, bpy.types.Operator):
         obj = active_mesh_curve(context)
         mesh_obj = obj.manifold_bezier.mesh
         try:
+            if not self.radius > 0:
+                raise manifolds.ManifoldError(f"Geodesic Band: the radius must be positive (got {self.radius:g})")
+            if not self.distance_attribute and not self.group:
+                raise manifolds.ManifoldError("Geodesic Band: nothing to write: give a Distance Attribute or a Vertex "
+                                              "Group")
+            check_attribute_name(mesh_obj.data, self.distance_attribute, 'POINT', 'FLOAT', "Distance Attribute")
             shape, points, closed = curve_on_surface(context, obj)
             geometry, surface = shape.geometry, shape.surface
             if geometry.renumbered_by is not None:
@@ -370,10 +407,12 @@ class MBEZIER_OT_geodesic_band(CurveOnMeshOperator, bpy.types.Operator):
             values = np.full(count, self.radius)
             values[vertices] = found
             attribute(mesh_obj.data, self.distance_attribute, 'POINT', 'FLOAT').data.foreach_set("value", values)
+        note = ""
         if self.group:
-            vertex_group(mesh_obj, self.group, vertices, bands.falloff(found, self.radius, self.falloff))
+            note = vertex_group(mesh_obj, self.group, vertices, bands.falloff(found, self.radius, self.falloff))
         mesh_obj.data.update()
-        self.report({'INFO'}, f"Geodesic band on {mesh_obj.name}: {len(vertices)} vertices within {self.radius:g}")
+        self.report({'INFO'}, f"Geodesic band on {mesh_obj.name}: {len(vertices)} vertices within {self.radius:g}"
+                    + note)
         return {'FINISHED'}
 
 

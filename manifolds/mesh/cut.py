@@ -119,9 +119,27 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
         cut_edges = {(min(u, v), max(u, v)) for chain in result.chains[:len(tracks)]
                      for u, v in zip(chain[:-1].tolist(), chain[1:].tolist()) if u != v}
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
+    _check_edges(result)
     if len(tracks) == 1 and tracks[0].closed:
         result.region = _left_of(result.polygons, result.chains[:1], cut_edges)
     return result
+
+
+def _check_edges(result):
+    """Every cut edge is an edge of the new faces (the cut is made before the mesh is written, so
+    a cut that went wrong stops here, with the mesh as it was)."""
+    polygons = result.polygons
+    if not len(result.edges):
+        return
+    touching = np.unique(polygons.loop_face[np.isin(polygons.loop_vertex, np.unique(result.edges))])
+    sides = set()
+    for f in touching[touching >= 0].tolist():
+        face = polygons.face(f).tolist()
+        sides.update((min(u, v), max(u, v)) for u, v in zip(face, face[1:] + face[:1]))
+    missing = [tuple(edge) for edge in result.edges.tolist() if tuple(edge) not in sides]
+    if missing:
+        raise ManifoldError(f"cut: {len(missing)} edges along the curve are missing from the cut faces (between "
+                            f"vertices {missing[0][0]} and {missing[0][1]}); the mesh is left as it was")
 
 
 class _Points:
@@ -152,7 +170,7 @@ class _Points:
     def add(self, t, bary):
         """The id of the point at barycentrics `bary` of triangle t (made if new), recorded in
         every triangle holding it."""
-        bary = _snapped(bary, self.heights(t), self.snap)
+        bary = self.snapped(t, bary)
         support = np.flatnonzero(bary > 0)
         _, corner = self.corners(t)
         if len(support) == 1:
@@ -177,6 +195,10 @@ class _Points:
             across[j], across[(j + 1) % 3] = bary[(k + 1) % 3], bary[k]
             self._on_edge(other, j, across)
         return found
+
+    def snapped(self, t, bary):
+        """A curve point's barycentrics in triangle t, snapped onto a side nearer than `snap`."""
+        return _snapped(bary, self.heights(t), self.snap)
 
     def heights(self, t):
         """The heights of triangle t (3,) over the sides opposite its corners."""
@@ -222,6 +244,7 @@ def _snapped(bary, heights=None, snap=0.0):
     side than `snap` (its `heights` given), and the rest scaled to sum to 1."""
     bary = np.asarray(bary, dtype=np.float64)
     near = bary <= SNAP if heights is None else (bary <= SNAP) | (bary * heights <= snap)
+    near[np.argmax(bary)] = False              # in a triangle narrower than `snap`: at its nearest corner
     bary = np.where(near, 0.0, bary)
     total = bary.sum()
     if total <= 0:
@@ -237,8 +260,7 @@ def _along_edges(points, triangles, starts, ends):
     joined_triangles, joined_starts, joined_ends, joined_edges = [], [], [], []
     surface = points.surface
     for t, a, b in zip(np.asarray(triangles).tolist(), starts, ends):
-        heights = points.heights(t)
-        a, b = _snapped(a, heights, points.snap), _snapped(b, heights, points.snap)
+        a, b = points.snapped(t, a), points.snapped(t, b)
         both = (a == 0.0) & (b == 0.0)
         edge = None
         if both.any():
@@ -511,11 +533,19 @@ def _dissolve(points, surface, faces, chains, cut_edges, tolerance):
             drop.add(p)
     if not drop:
         return faces, chains
-    for p in drop:
-        u, w = neighbours[p][0]
-        cut_edges.discard((min(u, p), max(u, p)))
-        cut_edges.discard((min(w, p), max(w, p)))
-        cut_edges.add((min(u, w), max(u, w)))
+    # the cut edges through dropped points go; the kept points either side of a run of them
+    # (two diagonals crossed in a row) are joined
+    for chain in chains:
+        before, skipped = None, False
+        for v in chain.tolist():
+            if v in drop:
+                skipped = True
+                continue
+            if before is not None and skipped:
+                cut_edges.add((min(before, v), max(before, v)))
+            before, skipped = v, False
+    for edge in [e for e in cut_edges if e[0] in drop or e[1] in drop]:
+        cut_edges.discard(edge)
     kept = [i for i in range(len(points.weights)) if old + i not in drop]
     number = {old + i: old + j for j, i in enumerate(kept)}
     renumber = lambda v: number.get(v, v)

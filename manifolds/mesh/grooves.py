@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import ManifoldError
 from . import bands
-from .cut import cut
+from .cut import SNAP_DISTANCE, cut
 from .tracks import trace
 
 #: Per profile: the levels (fractions of half the width) cut into the mesh, and how deep (a
@@ -38,14 +38,15 @@ def profile_of(name):
     return PROFILES[name]
 
 
-def level_lines(polygons, surface, tracks, width, profile="V"):
+def level_lines(polygons, surface, tracks, width, profile="V", snap=SNAP_DISTANCE):
     """The lines to cut in with the curves (Tracks on `surface`, made from the polygon mesh
     `polygons`) for a groove `width` wide: their Tracks, the level (a distance) of each, and the
     distance from the nearest curve per mesh vertex (infinite beyond the rim and a few edges more).
 
     The distance is exact at the vertices and taken as linear along edges; across an edge the
     curve crosses it dips to 0 there, so the level lines are found on the mesh with the curves cut
-    in (triangulated, the curves' vertices at 0), then given as points of the mesh itself."""
+    in (triangulated, the curves' vertices at 0), then given as points of the mesh itself. `snap`
+    as the cut's (pass the one the lines will be cut in with)."""
     if not width > 0:
         raise ManifoldError(f"groove: the width must be positive (got {width})")
     levels, _ = profile_of(profile)
@@ -56,7 +57,7 @@ def level_lines(polygons, surface, tracks, width, profile="V"):
         inside, found = bands.track_distances(surface, track, reach)
         np.minimum.at(welded, surface.input_vertex[inside], found)
     distance = welded[surface.input_vertex]
-    split = cut(polygons, surface, tracks, triangulated=True)
+    split = cut(polygons, surface, tracks, triangulated=True, snap=snap)
     value = distances_after_cut(split, distance, len(tracks), ())
     corners, faces = _band_triangles(polygons, surface, split, value, welded < reach)
     positions = split.vertices(polygons.vertices)

@@ -390,6 +390,21 @@ PROFILES = {"V": lambda x: 1 - x, "FLAT": lambda x: np.minimum(1, 2 * (1 - x)),
             "ROUND": lambda x: np.sqrt(np.maximum(1 - x * x, 0))}
 
 
+def test_a_closed_curve_grooved_and_cut_again(scene):
+    """A groove round a closed curve on Blender's float32 grid (the level lines found with the
+    operator's snapping), and the curve cut in once more afterwards."""
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=2.0)
+    grid = bpy.context.active_object
+    loop = np.array([[-0.5, -0.4, 0], [0.5, -0.45, 0], [0.45, 0.5, 0], [-0.4, 0.45, 0]])
+    curve = live_curve(grid, loop, samples=12, cyclic=True)
+    assert cut(groove_width=0.04, groove_depth=0.01) == {'FINISHED'}
+    co = np.array([v.co[:] for v in grid.data.vertices])
+    assert co[:, 2].min() == pytest.approx(-0.01, abs=1e-6) and manifold(grid.data)
+    assert min(p.normal.z for p in grid.data.polygons) > 0
+    activate(curve)
+    assert cut() == {'FINISHED'} and manifold(grid.data)
+
+
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_a_groove_sinks_by_its_profile_of_the_distance(scene, profile):
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=2.0)
@@ -440,3 +455,75 @@ def test_cutting_a_curve_again_marks_the_edges_it_made(scene):
     assert len(grid.data.vertices) == count
     assert cut_edges(grid.data, "Again") == first
     assert {tuple(sorted(e.vertices)) for e in grid.data.edges if e.use_seam} == first
+
+
+ARCS = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
+        '<path d="M 10 50 A 40 40 0 0 1 90 50 A 40 40 0 0 1 10 50 Z"/>'
+        '<path d="m 30 30 a 10 5 30 1 0 20 0 l 10 10 q 5 -10 10 0 t 10 0 s 5 5 10 0 c 0 5 5 5 5 0 z"/></svg>')
+
+
+def test_drawings_cut_in_again_and_one_after_another_keep_the_mesh_whole(scene, tmp_path):
+    """A drawing cut into a UV sphere, cut in once more, then a second drawing over it: each cut
+    finishes, and the mesh Blender tessellates stays a manifold surface for the next curve (a
+    cut crossing two fan diagonals in a row used to join the wrong points)."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24)
+    sphere = bpy.context.active_object
+    bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
+    for name, text, size in (("arcs", ARCS, 1.0), ("circle", '<svg xmlns="http://www.w3.org/2000/svg">'
+                                                              '<circle cx="0" cy="0" r="1"/></svg>', 0.5)):
+        svg = tmp_path / f"{name}.svg"
+        svg.write_text(text)
+        activate(sphere)
+        assert bpy.ops.mbezier.draw_svg_on_mesh('EXEC_DEFAULT', filepath=str(svg), size=size) == {'FINISHED'}
+        drawing = bpy.context.active_object
+        assert cut() == {'FINISHED'}
+        count = len(sphere.data.vertices)
+        activate(drawing)
+        assert cut(edge_attribute="Again") == {'FINISHED'}
+        assert len(sphere.data.vertices) - count <= 2                    # along the edges it made
+        evaluated_surface(sphere)                                         # raises where not manifold
+        assert manifold(sphere.data)
+
+
+def freestyle_edges(mesh):
+    """The edges Blender marks as Freestyle edges: its edge flag up to 4.x, its attribute from 5.0."""
+    if "use_freestyle_mark" in bpy.types.MeshEdge.bl_rna.properties:
+        return {tuple(sorted(e.vertices)) for e in mesh.edges if e.use_freestyle_mark}
+    return cut_edges(mesh, "freestyle_edge")
+
+
+def test_freestyle_marks_are_the_ones_blender_reads(scene):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=10, y_subdivisions=10, size=2.0)
+    grid = bpy.context.active_object
+    live_curve(grid, np.array([[-0.6, -0.3, 0.0], [0.7, 0.25, 0.0]]), samples=6)
+    assert cut(mark_freestyle=True) == {'FINISHED'}
+    marked = freestyle_edges(grid.data)
+    assert marked and marked == cut_edges(grid.data, "Cut")
+
+
+def test_names_of_other_data_are_refused_and_nothing_changes(torus):
+    curve = live_curve(torus, ring(3, span=np.pi), samples=12)
+    torus.data.uv_layers.new(name="UVMap") if not torus.data.uv_layers else None
+    count = len(torus.data.vertices)
+    for name, match in (("UVMap", "holding other data"), ("Paint", "holding other data"),
+                        ("position", "Blender's own"), ("sharp_face", "Blender's own"), (".hidden", "Blender's own")):
+        activate(curve)
+        with pytest.raises(RuntimeError, match=match):
+            cut(edge_attribute=name)
+        assert len(torus.data.vertices) == count and torus.data.uv_layers
+    for name, match in (("Paint", "holding other data"), ("position", "Blender's own")):
+        with pytest.raises(RuntimeError, match=match):
+            bpy.ops.mbezier.geodesic_band('EXEC_DEFAULT', True, radius=0.2, distance_attribute=name)
+    assert torus.data.attributes["Paint"].data_type == 'FLOAT_COLOR'
+    with pytest.raises(RuntimeError, match="radius must be positive"):
+        bpy.ops.mbezier.geodesic_band('EXEC_DEFAULT', True, radius=0.0)
+    with pytest.raises(RuntimeError, match="nothing to write"):
+        bpy.ops.mbezier.geodesic_band('EXEC_DEFAULT', True, radius=0.2, distance_attribute="", group="")
+
+
+def test_a_new_face_set_leaves_the_other_faces_in_set_one(torus):
+    live_curve(torus, loop_round(), samples=16, cyclic=True)
+    assert cut(face_set=True) == {'FINISHED'}
+    values = np.zeros(len(torus.data.polygons), dtype=np.int32)
+    torus.data.attributes[".sculpt_face_set"].data.foreach_get("value", values)
+    assert sorted(set(values.tolist())) == [1, 2] and np.sum(values == 2) < len(values) / 2

@@ -282,3 +282,19 @@ def test_cutting_the_same_curve_again_marks_the_edges_it_made(meshes, name, clos
     second = cut(first.polygons, again, trace(again, found, closed=closed))
     assert len(second.vertex_edge) == 0 and second.polygons.face_count == first.polygons.face_count
     assert second.edges.tolist() == first.edges.tolist()
+
+
+def test_a_cut_across_two_inner_diagonals_in_a_row_keeps_its_edges():
+    """A hexagon fanned from one corner: a straight cut crosses two of its inner diagonals one
+    after the other; both crossings are dropped (the cut goes straight on there) and the cut's
+    edges are the faces' edges."""
+    angles = np.arange(6) * np.pi / 3
+    vertices = np.stack([np.cos(angles), np.sin(angles), np.zeros(6)], axis=1)
+    polygons = Polygons.from_faces(vertices, np.array([[0, 1, 2, 3, 4, 5]]))
+    surface = MeshSurface(vertices, [[0, 1, 2, 3, 4, 5]])
+    points, _ = surface.closest_points(np.array([[0.75, -0.43, 0.0], [-0.6, 0.69, 0.0]]))
+    result = cut(polygons, surface, trace(surface, points), dissolve=1e-9)
+    sides = {tuple(sorted(e)) for e in directed_edges(result.polygons)}
+    assert all(tuple(edge) in sides for edge in result.edges.tolist())
+    crossed = result.chains[0]
+    assert len(crossed) == 2 and result.edges.tolist() == [sorted(crossed.tolist())]
