@@ -5,7 +5,9 @@ A drawing is a list of strokes; a stroke is a list of segments, each its control
 (k = 1 a line, 2 a quadratic, 3 a cubic), end to end, and whether it is closed. An arc becomes
 cubic segments of at most 90° each (the usual approximation, radial error below 3e-4 of the
 radius). Coordinates are turned y-up (SVG's y runs down the page). Transforms on elements are
-applied (matrix, translate, scale, rotate).
+applied (matrix, translate, scale, rotate, skewX, skewY); lengths may carry absolute units (px, in,
+cm, mm, pt, pc), and what SVG does not draw (definitions, clip paths, masks, markers, symbols, and
+elements with display none) is left out.
 """
 
 import math
@@ -17,8 +19,42 @@ import numpy as np
 
 from .errors import ManifoldError
 
-_TOKEN = re.compile(r"[MmLlHhVvCcSsQqTtAaZz]|[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_COMMANDS = "MmLlHhVvCcSsQqTtAaZz"
+_SEPARATORS = re.compile(r"[\s,]*")
 _ARGUMENTS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
+#: An arc's two flags are single digits, which minified path data writes with no separator.
+_ARC_FLAGS = (3, 4)
+#: User units (CSS pixels) per absolute unit.
+_UNITS = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96.0 / 2.54, "mm": 96.0 / 25.4, "pt": 96.0 / 72.0, "pc": 16.0}
+#: Elements whose content SVG does not draw where it stands.
+_NOT_DRAWN = {"defs", "clipPath", "mask", "marker", "symbol", "pattern", "title", "desc", "metadata", "style",
+              "linearGradient", "radialGradient", "filter"}
+
+
+def _tokens(data):
+    """The commands and numbers of path data, in order (an arc's flags read one digit each)."""
+    tokens, position, command, argument = [], 0, None, 0
+    while True:
+        position = _SEPARATORS.match(data, position).end()
+        if position >= len(data):
+            return tokens
+        if data[position] in _COMMANDS:
+            command, argument = data[position], 0
+            tokens.append(command)
+            position += 1
+            continue
+        flag = command is not None and command in "Aa" and argument % 7 in _ARC_FLAGS
+        if flag and data[position] in "01":
+            tokens.append(data[position])
+            position += 1
+        else:
+            number = _NUMBER.match(data, position)
+            if number is None:
+                raise ManifoldError(f"svg path: cannot read {data[position:position + 20]!r} in {data[:60]!r}")
+            tokens.append(number.group())
+            position = number.end()
+        argument += 1
 
 
 @dataclass
@@ -29,10 +65,7 @@ class Stroke:
 
 def parse_path(data):
     """The strokes of SVG path data `d` (y as written: down the page)."""
-    tokens = _TOKEN.findall(data)
-    if re.sub(r"[\s,]", "", data) != "".join(tokens):
-        bad = re.sub(r"[\s,]", "", _TOKEN.sub(" ", data)).strip()
-        raise ManifoldError(f"svg path: cannot read {bad[:20]!r} in {data[:60]!r}")
+    tokens = _tokens(data)
     strokes, stroke = [], None
     at = start = np.zeros(2)
     last_control, last_command = None, None
@@ -46,9 +79,11 @@ def parse_path(data):
             raise ManifoldError(f"svg path: data must start with a command, got {tokens[i]!r}")
         upper = command.upper()
         count = _ARGUMENTS[upper]
-        values = [float(t) for t in tokens[i:i + count]]
-        if len(values) < count or any(t.isalpha() for t in tokens[i:i + count]):
+        if len(tokens) < i + count or any(t.isalpha() for t in tokens[i:i + count]):
             raise ManifoldError(f"svg path: command {command} needs {count} numbers")
+        values = [float(t) for t in tokens[i:i + count]]
+        if not all(math.isfinite(v) for v in values):
+            raise ManifoldError(f"svg path: a number of command {command} is too large ({tokens[i:i + count]})")
         i += count
         relative = command.islower() and upper != "Z"
         base = at if relative else np.zeros(2)
@@ -160,16 +195,22 @@ def arc_segments(start, rx, ry, rotation, large, sweep, end):
 def _matrix(transform):
     """The 3 × 3 affine matrix of an SVG transform attribute."""
     total = np.eye(3)
-    for name, arguments in re.findall(r"(\w+)\s*\(([^)]*)\)", transform or ""):
-        v = [float(x) for x in re.split(r"[\s,]+", arguments.strip()) if x]
+    found = re.findall(r"(\w+)\s*\(([^)]*)\)", transform or "")
+    if re.sub(r"(\w+)\s*\(([^)]*)\)|[\s,]", "", transform or ""):
+        raise ManifoldError(f"svg: cannot read the transform {transform!r}")
+    for name, arguments in found:
+        try:
+            v = [float(x) for x in re.split(r"[\s,]+", arguments.strip()) if x]
+        except ValueError:
+            raise ManifoldError(f"svg: cannot read the transform {name}({arguments})") from None
         m = np.eye(3)
         if name == "matrix" and len(v) == 6:
             m[:2] = [[v[0], v[2], v[4]], [v[1], v[3], v[5]]]
-        elif name == "translate":
+        elif name == "translate" and len(v) in (1, 2):
             m[:2, 2] = [v[0], v[1] if len(v) > 1 else 0.0]
-        elif name == "scale":
+        elif name == "scale" and len(v) in (1, 2):
             m[0, 0], m[1, 1] = v[0], v[1] if len(v) > 1 else v[0]
-        elif name == "rotate":
+        elif name == "rotate" and len(v) in (1, 3):
             a = math.radians(v[0])
             r = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
             if len(v) == 3:
@@ -179,25 +220,50 @@ def _matrix(transform):
                 back[:2, 2] = [-v[1], -v[2]]
                 r = shift @ r @ back
             m = r
+        elif name in ("skewX", "skewY") and len(v) == 1:
+            m[(0, 1) if name == "skewX" else (1, 0)] = math.tan(math.radians(v[0]))
         else:
             raise ManifoldError(f"svg: transform {name}({arguments}) is not supported")
         total = total @ m
+    if not np.all(np.isfinite(total)):
+        raise ManifoldError(f"svg: the transform {transform!r} is too large")
     return total
+
+
+def _length(text, name):
+    """An SVG length in user units: a number with an absolute unit or none."""
+    found = re.fullmatch(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z]*)\s*", str(text))
+    if found is None or found.group(2) not in _UNITS:
+        raise ManifoldError(f"svg: cannot read the length {name}={text!r} (a number, with px, in, cm, mm, pt or pc)")
+    value = float(found.group(1)) * _UNITS[found.group(2)]
+    if not math.isfinite(value):
+        raise ManifoldError(f"svg: the length {name}={text!r} is too large")
+    return value
 
 
 def _shape_path(element, tag):
     """Path data for the basic shapes."""
-    get = lambda name, default=0.0: float(element.get(name, default))
+    get = lambda name, default=0.0: _length(element.get(name, default), name)
     if tag == "path":
         return element.get("d", "")
     if tag == "line":
         return f"M {get('x1')} {get('y1')} L {get('x2')} {get('y2')}"
     if tag in ("polyline", "polygon"):
-        numbers = [float(x) for x in re.split(r"[\s,]+", element.get("points", "").strip()) if x]
+        try:
+            numbers = [float(x) for x in re.split(r"[\s,]+", element.get("points", "").strip()) if x]
+        except ValueError:
+            raise ManifoldError(f"svg: cannot read the points of a {tag}") from None
         pairs = [f"{numbers[i]} {numbers[i + 1]}" for i in range(0, len(numbers) - 1, 2)]
         return ("M " + " L ".join(pairs) + (" Z" if tag == "polygon" else "")) if pairs else ""
     if tag == "rect":
         x, y, w, h = get("x"), get("y"), get("width"), get("height")
+        rx = get("rx") if element.get("rx") is not None else (get("ry") if element.get("ry") is not None else 0.0)
+        ry = get("ry") if element.get("ry") is not None else rx
+        rx, ry = min(abs(rx), w / 2), min(abs(ry), h / 2)
+        if rx > 0 and ry > 0:                                       # rounded corners: quarter ellipses
+            arc = f"A {rx} {ry} 0 0 1"
+            return (f"M {x + rx} {y} H {x + w - rx} {arc} {x + w} {y + ry} V {y + h - ry} {arc} {x + w - rx} {y + h} "
+                    f"H {x + rx} {arc} {x} {y + h - ry} V {y + ry} {arc} {x + rx} {y} Z")
         return f"M {x} {y} H {x + w} V {y + h} H {x} Z"
     if tag in ("circle", "ellipse"):
         cx, cy = get("cx"), get("cy")
@@ -207,8 +273,16 @@ def _shape_path(element, tag):
     return ""
 
 
+def _hidden(element):
+    """Whether SVG draws nothing of the element (display none, as an attribute or a style)."""
+    style = {key.strip(): value.strip() for key, _, value in
+             (item.partition(":") for item in element.get("style", "").split(";")) if key.strip()}
+    return element.get("display", "").strip() == "none" or style.get("display") == "none"
+
+
 def read_svg(text):
-    """The strokes of an SVG document's paths and basic shapes, y up, transforms applied."""
+    """The strokes of an SVG document's paths and basic shapes (text, or the file's bytes, in the
+    encoding it declares), y up, transforms applied."""
     try:
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as error:
@@ -216,8 +290,10 @@ def read_svg(text):
     strokes = []
 
     def walk(element, matrix):
+        tag = element.tag.rsplit("}", 1)[-1] if isinstance(element.tag, str) else ""
+        if tag in _NOT_DRAWN or _hidden(element):
+            return
         matrix = matrix @ _matrix(element.get("transform"))
-        tag = element.tag.rsplit("}", 1)[-1]
         data = _shape_path(element, tag)
         for stroke in parse_path(data) if data else []:
             stroke.segments = [(np.c_[s, np.ones(len(s))] @ matrix.T)[:, :2] * [1.0, -1.0] for s in stroke.segments]

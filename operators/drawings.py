@@ -292,7 +292,7 @@ class MBEZIER_OT_draw_svg_on_mesh(Placing, bpy.types.Operator):
     def _strokes(self):
         if not self.filepath:
             raise manifolds.ManifoldError("choose an SVG file")
-        with open(bpy.path.abspath(self.filepath), encoding="utf-8") as file:
+        with open(bpy.path.abspath(self.filepath), "rb") as file:        # XML says its own encoding
             return svg_paths.read_svg(file.read())
 
 

@@ -264,6 +264,8 @@ class VIEW3D_PT_manifold_bezier_drawing(SidebarPanel, bpy.types.Panel):
             layout.prop(settings, "plane")
         if settings.source:
             layout.label(text=f"From {bpy.path.basename(settings.source) or settings.source}", icon='FILE')
+        if settings.anchor is None and not settings.status:       # deleted since it last mapped
+            paragraph(layout, context, "the drawing's anchor is gone: choose another object as its anchor", 'ERROR')
         if settings.status:
             paragraph(layout, context, settings.status, 'ERROR')
 

@@ -83,6 +83,41 @@ def test_svg_documents_shapes_and_transforms():
         parse_path("M 0 0 L 1 x")
 
 
+SVG = '<svg xmlns="http://www.w3.org/2000/svg">{}</svg>'
+
+
+def control_points(strokes):
+    return np.concatenate([s for stroke in strokes for s in stroke.segments])
+
+
+def test_svg_files_as_editors_write_them():
+    """Minified arc flags, lengths with units, what SVG does not draw, skews, rounded rectangles,
+    and bytes in the encoding the file declares."""
+    spaced, compact = parse_path("M 0 0 a 5 5 0 1 0 5 5"), parse_path("M0 0a5,5 0 105,5")
+    assert np.array_equal(control_points(spaced), control_points(compact))
+    assert np.allclose(control_points(read_svg(SVG.format('<rect width="1in" height="2.54cm"/>'))).max(axis=0),
+                       [96, 0]) and np.allclose(control_points(read_svg(SVG.format('<rect width="1in" height="2.54cm"/>'
+                                                                                    ))).min(axis=0), [0, -96])
+    hidden = SVG.format('<defs><path d="M 0 0 L 100 0"/></defs><path d="M 0 0 L 1 0" display="none"/>'
+                        '<g style="fill: red; display: none"><path d="M 0 0 L 50 0"/></g><path d="M 0 0 L 2 0"/>')
+    (shown,) = read_svg(hidden)
+    assert np.allclose(control_points([shown]), [[0, 0], [2, 0]])
+    (skewed,) = read_svg(SVG.format('<path d="M 0 1 L 0 2" transform="skewX(45)"/>'))
+    assert np.allclose(control_points([skewed]), [[1, -1], [2, -2]])
+    (rounded,) = read_svg(SVG.format('<rect width="4" height="2" rx="1"/>'))
+    points = control_points([rounded])
+    assert len(rounded.segments) > 4 and not np.any(np.all(np.isclose(points, [4, -2]), axis=1))   # no sharp corner
+    declared = b'<?xml version="1.0" encoding="ISO-8859-1"?>' + SVG.format('<!-- caf\xe9 --><path d="M 0 0 L 1 0"/>'
+                                                                            ).encode("latin-1")
+    assert len(read_svg(declared)) == 1
+    with pytest.raises(ManifoldError, match="not an SVG"):
+        read_svg(SVG.format('<!-- caf\xe9 --><path d="M 0 0 L 1 0"/>').encode("latin-1"))        # not UTF-8
+    for bad, match in (('<path d="M 0 0 L 1e400 1"/>', "too large"), ('<path d="M 0 0 L 1 1" transform="rotate(30"/>',
+                       "transform"), ('<rect width="10%" height="1"/>', "length")):
+        with pytest.raises(ManifoldError, match=match):
+            read_svg(SVG.format(bad))
+
+
 def test_a_unit_square_on_a_plane_maps_to_itself():
     surface = plane()
     anchor = surface.closest_points(np.array([[0.1234, 0.2345, 0.0]]))[0][0]
