@@ -21,6 +21,11 @@ from .cut_writing import read_polygons, write_cut
 from .live import WORKER
 from .mesh_reading import read_geometry, shape_for
 
+REGION_SIDES = (
+    ('SMALLER', "Smaller Side", "The side of the closed curve of smaller area: what it goes round"),
+    ('LEFT', "Left", "The side on the curve's left: counter-clockwise round it, seen from outside"),
+    ('RIGHT', "Right", "The side on the curve's right: clockwise round it, seen from outside"),
+)
 GROOVE_PROFILES = (
     ('V', "V", "Straight walls from the rim down to a line along the curve"),
     ('FLAT', "Flat", "Straight walls down to a flat bottom half the groove's width, the curve along its middle"),
@@ -200,6 +205,9 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                                             "(negative: a ridge)")
     groove_profile: EnumProperty(name="Groove Profile", items=GROOVE_PROFILES, default='V',
                                  description="The groove's cross-section")
+    region_side: EnumProperty(name="Region", items=REGION_SIDES, default='SMALLER',
+                              description="Which side of a closed curve is its region (selected, put in the "
+                                          "Region Group, made a Face Set)")
     select: BoolProperty(name="Select", default=True,
                          description="Select the new edges (a closed curve: the faces inside it)")
     region_group: StringProperty(name="Region Group", default="",
@@ -224,6 +232,7 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
         column.prop(self, "groove_depth")
         column.prop(self, "groove_profile")
         layout.prop(self, "select")
+        layout.prop(self, "region_side")
         layout.prop(self, "region_group")
         layout.prop(self, "face_set")
 
@@ -253,7 +262,8 @@ class MBEZIER_OT_cut_curve_into_mesh(CurveOrDrawingOperator, bpy.types.Operator)
                                                                    self.groove_width, self.groove_profile,
                                                                    snap=FLOAT32_DISSOLVE)
                 result = cut(polygons, shape.surface, tracks, triangulated=self.triangulate,
-                             dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE, guides=guides)
+                             dissolve=FLOAT32_DISSOLVE, snap=FLOAT32_DISSOLVE, guides=guides,
+                             region_side=self.region_side)
         except manifolds.ManifoldError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

@@ -74,7 +74,12 @@ class Cut:
         return len(self.vertices) - len(self.vertex_edge)
 
 
-def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=SNAP_DISTANCE, guides=()):
+#: Which side of a closed curve is its region.
+REGION_SIDES = ("SMALLER", "LEFT", "RIGHT")
+
+
+def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=SNAP_DISTANCE, guides=(),
+        region_side="LEFT"):
     """Cut `tracks` (a Track on `surface`, the MeshSurface made from `polygons`, or a list of
     them: the strokes of a drawing, which may cross) into the mesh. `triangulated`: leave the split
     faces as triangles instead of merging them into polygons. `dissolve`: how far (relative to the
@@ -83,7 +88,11 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
     point is on an edge or at a vertex. Where the curve runs along edges of the mesh (cut in
     before), those edges are the cut there: nothing is split, and they are marked like the rest.
     `guides`: more Tracks cut in with them (a groove's level lines) whose edges are not the cut's
-    `edges` and bound no region; their chains follow the tracks' in `chains`."""
+    `edges` and bound no region; their chains follow the tracks' in `chains`. `region_side`: the
+    region of a single closed curve is the faces on its left (counter-clockwise round it, seen
+    along the normals), on its right, or on the side of smaller area (REGION_SIDES)."""
+    if region_side not in REGION_SIDES:
+        raise ManifoldError(f"cut: region side {region_side!r} is none of {', '.join(REGION_SIDES)}")
     if len(surface.input_vertex) != len(polygons.vertices):
         raise ManifoldError(f"cut: the surface was made from a mesh of {len(surface.input_vertex)} vertices, "
                             f"this one has {len(polygons.vertices)}")
@@ -93,7 +102,8 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
     points = _Points(polygons, surface, snap * surface.scale)
     stroke_pieces = []                                  # per track: (triangles, ids at start and end of each piece)
     for track in tracks + list(guides):
-        triangles, starts, ends = _along_edges(points, *track.segments(surface))
+        triangles, starts, ends = _straightened(surface, *_along_edges(points, *track.segments(surface)),
+                                                dissolve * surface.scale)
         ids = [(points.add(t, a), points.add(t, b)) for t, a, b in zip(triangles.tolist(), starts, ends)]
         stroke_pieces.append((triangles.tolist(), ids))
     pieces, along_sides = {}, []                        # triangle → [(global id, global id)]; pieces on a side
@@ -121,7 +131,13 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
     result.edges = np.array(sorted(cut_edges), dtype=np.int64).reshape(-1, 2)
     _check_edges(result)
     if len(tracks) == 1 and tracks[0].closed:
-        result.region = _left_of(result.polygons, result.chains[:1], cut_edges)
+        left = _left_of(result.polygons, result.chains[:1], cut_edges)
+        if region_side == "LEFT":
+            result.region = left
+        else:
+            right = _left_of(result.polygons, [chain[::-1] for chain in result.chains[:1]], cut_edges)
+            smaller = _area(result.polygons, left) <= _area(result.polygons, right)
+            result.region = right if region_side == "RIGHT" or not smaller else left
     return result
 
 
@@ -157,7 +173,7 @@ class _Points:
         self.edge = []                      # per new point: (a, b) of its edge, or (−1, −1)
         self.home = []                      # per new point: (surface triangle, barycentric) holding it
         self.on_edges = {}                  # (a, b), a < b → [(s from a, id)]
-        self.inside = {}                    # triangle → [(barycentric, id)]
+        self.inside = {}                    # triangle → ([barycentric], [id])
         self.local = {}                     # triangle → {id: barycentric}
 
     def corners(self, t):
@@ -178,11 +194,15 @@ class _Points:
             self._hold(t, vertex, bary)
             return vertex
         if len(support) == 3:
-            for other, found in self.inside.get(t, []):
-                if np.max(np.abs(other - bary)) <= COINCIDENT:
-                    return found
+            held = self.inside.setdefault(t, ([], []))            # (barycentrics, ids) of its inner points
+            if held[0]:
+                gaps = np.abs(np.array(held[0]) - bary).max(axis=1)
+                nearest = int(np.argmin(gaps))
+                if gaps[nearest] <= COINCIDENT:
+                    return held[1][nearest]
             found = self._new(corner, bary, (-1, -1), (t, bary))
-            self.inside.setdefault(t, []).append((bary, found))
+            held[0].append(bary)
+            held[1].append(found)
             self._hold(t, found, bary)
             return found
         k = int(next(k for k in range(3) if bary[k] == 0)) + 1     # the side from corner k to k + 1
@@ -277,6 +297,29 @@ def _along_edges(points, triangles, starts, ends):
             np.array(joined_ends).reshape(-1, 3))
 
 
+def _straightened(surface, triangles, starts, ends, tolerance):
+    """The pieces with consecutive ones in one triangle joined where the point between them is
+    inside it and within `tolerance` of the line joining their other ends: a dense curve's
+    samples bending by less than the input's rounding would make only slivers."""
+    if len(triangles) < 2:
+        return triangles, starts, ends
+    corners = surface.vertices[surface.triangles[triangles]]
+    keep_triangles, keep_starts, keep_ends = [int(triangles[0])], [starts[0]], [ends[0]]
+    for k in range(1, len(triangles)):
+        t = int(triangles[k])
+        joined = (t == keep_triangles[-1] and np.all(keep_ends[-1] > 0)
+                  and _off_line(keep_starts[-1] @ corners[k], keep_ends[-1] @ corners[k], ends[k] @ corners[k])
+                  <= tolerance)
+        if joined:
+            keep_ends[-1] = ends[k]
+            continue
+        keep_triangles.append(t)
+        keep_starts.append(starts[k])
+        keep_ends.append(ends[k])
+    return (np.array(keep_triangles, dtype=np.int64), np.array(keep_starts).reshape(-1, 3),
+            np.array(keep_ends).reshape(-1, 3))
+
+
 def _in_triangle(surface, source, bary, target):
     """Barycentrics in triangle `target` of a point on a side of `source` that both share."""
     out = np.zeros(3)
@@ -366,10 +409,13 @@ def _rebuild(polygons, surface, points, atoms, cut_edges, chains, triangulated, 
 
     def straight(u, w, v):
         """Whether the corner at w, between u and v, is as good as straight (and not a point to
-        be dropped)."""
-        if w in inner and _off_line(positions[u], positions[w], positions[v]) <= dissolve:
+        be dropped): it turns by less than NEARLY_STRAIGHT, or w is off the line u–v by no more
+        than the dissolving distance (where the input's rounding could turn the corner the
+        other way: a dense curve's gently bending chain)."""
+        off = _off_line(positions[u], positions[w], positions[v])
+        if w in inner and off <= dissolve:
             return False
-        return _straight(positions[u], positions[w], positions[v])
+        return off <= dissolve or _straight(positions[u], positions[w], positions[v])
     new_faces, face_source = [], []
     for face in replaced.tolist():
         face_atoms = []
@@ -558,6 +604,15 @@ def _dissolve(points, surface, faces, chains, cut_edges, tolerance):
     cut_edges.clear()
     cut_edges.update(edges)
     return faces, chains
+
+
+def _area(polygons, faces):
+    """The total area of the polygons' `faces` (each as a fan)."""
+    total = 0.0
+    for f in np.asarray(faces).tolist():
+        corners = polygons.vertices[polygons.face(f)]
+        total += 0.5 * float(np.linalg.norm(np.cross(corners[1:-1] - corners[0], corners[2:] - corners[0]).sum(axis=0)))
+    return total
 
 
 def _left_of(polygons, chains, cut_edges):

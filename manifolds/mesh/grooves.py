@@ -27,9 +27,6 @@ PROFILES = {
 
 #: A barycentric coordinate of a crossing below this is rounding: the crossing is on that side.
 ON_EDGE = 1e-12
-#: A level line's point inside a triangle this near (relative to the mesh's size) the line
-#: between its neighbours is on it.
-STRAIGHT = 1e-9
 
 
 def profile_of(name):
@@ -64,7 +61,7 @@ def level_lines(polygons, surface, tracks, width, profile="V", snap=SNAP_DISTANC
     lines, line_levels = [], []
     for level in levels:
         for crossings, closed in _level_lines(corners, value, level * half):
-            points = _without_straight_points(surface, _on_surface(surface, positions, faces, crossings), closed)
+            points = _on_surface(surface, positions, faces, crossings)
             lines.append(trace(surface, points, closed=closed, name=f"the groove's line at {level * half:g}"))
             line_levels.append(level * half)
     return lines, np.array(line_levels), distance
@@ -153,33 +150,6 @@ def _on_surface(surface, positions, faces, crossings):
         bary = np.where(weights[best] > ON_EDGE, weights[best], 0.0)
         out[i] = np.concatenate([[float(candidates[best])], bary / bary.sum()])
     return out
-
-
-def _without_straight_points(surface, points, closed):
-    """The line without its points inside triangles (crossings of the cut's inner edges) that lie
-    on the straight line between their neighbours: cut in, such a point would be a vertex with a
-    straight corner, and the triangle it makes with its neighbours a sliver of no area."""
-    keep = np.ones(len(points), dtype=bool)
-    positions = surface.positions(points)
-    inside = np.count_nonzero(points[:, 1:] > 0, axis=1) == 3
-    last = None
-    for i in range(len(points)):
-        if not inside[i] or (not closed and i in (0, len(points) - 1)):
-            last = i
-            continue
-        before = last if last is not None else (len(points) - 1 if closed else None)
-        after = (i + 1) % len(points)
-        if before is None or before == after:
-            last = i
-            continue
-        a, b, x = positions[before], positions[after], positions[i]
-        along = b - a
-        t = np.clip((x - a) @ along / max(along @ along, 1e-300), 0.0, 1.0)
-        if np.linalg.norm(a + t * along - x) <= STRAIGHT * surface.scale:
-            keep[i] = False
-        else:
-            last = i
-    return points[keep]
 
 
 def _barycentric(corners, point):

@@ -7,8 +7,13 @@ corner: so a cut that ends inside a face leaves an extra edge from its end rathe
 with a slit, a cut that goes round inside a single face leaves its inside as polygons of their
 own, and a face the cut only touches at an edge comes back in two pieces that meet at the new
 vertex on that edge (a polygon with the vertex as a straight corner would tessellate into a
-triangle of no area).
+triangle of no area). Nor does a merge make a polygon of more than MAX_CORNERS corners: along a
+dense curve (many samples in one face) the long, nearly straight chains of such a polygon
+tessellate, in Blender's float32, into triangles that fold over.
 """
+
+#: The most corners a merged polygon has.
+MAX_CORNERS = 24
 
 
 def merge(atoms, on_cut, straight=None):
@@ -75,7 +80,7 @@ def _join(first, second, u, v, on_cut, straight=None):
                 del loop[k % len(loop) if k < len(loop) else 0]
                 changed = True
                 break
-    if len(loop) < 3 or len(set(loop)) != len(loop):
+    if len(loop) < 3 or len(loop) > MAX_CORNERS or len(set(loop)) != len(loop):
         return None
     if straight is not None:
         n = len(loop)

@@ -298,3 +298,53 @@ def test_a_cut_across_two_inner_diagonals_in_a_row_keeps_its_edges():
     assert all(tuple(edge) in sides for edge in result.edges.tolist())
     crossed = result.chains[0]
     assert len(crossed) == 2 and result.edges.tolist() == [sorted(crossed.tolist())]
+
+
+def test_a_dense_curve_leaves_no_polygon_of_many_corners():
+    """Sixty samples along a wavy line through one quad: the pieces of the quad merge back into
+    polygons of at most MAX_CORNERS corners."""
+    from manifolds.mesh.merging import MAX_CORNERS
+    vertices, faces = grid(1)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    x = np.linspace(0.05, 0.95, 60)
+    points, _ = surface.closest_points(np.stack([x, 0.5 + 0.05 * np.sin(12 * x), 0 * x], axis=1))
+    result = cut(polygons, surface, trace(surface, points))
+    corners = [len(face) for face in result.polygons.faces()]
+    assert max(corners) <= MAX_CORNERS and len(result.chains[0]) >= 60
+    sides = {tuple(sorted(e)) for e in directed_edges(result.polygons)}
+    assert all(tuple(edge) in sides for edge in result.edges.tolist())
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_the_region_of_a_loop_on_a_sphere_is_the_side_asked(reverse):
+    """A small loop on a sphere bounds a cap and the rest: the smaller side is the cap whichever
+    way the loop runs; left and right are the two sides."""
+    vertices, faces = icosphere(3)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    angles = np.linspace(0, 2 * np.pi, 10, endpoint=False)[::-1 if reverse else 1]
+    ring = np.stack([0.4 * np.cos(angles), 0.4 * np.sin(angles), np.full(10, 0.92)], axis=1)
+    points, _ = surface.closest_points(ring)
+    track = trace(surface, points, closed=True)
+    regions = {side: cut(polygons, surface, track, region_side=side).region for side in ("SMALLER", "LEFT", "RIGHT")}
+    count = cut(polygons, surface, track).polygons.face_count
+    assert len(regions["LEFT"]) + len(regions["RIGHT"]) == count and not set(regions["LEFT"]) & set(regions["RIGHT"])
+    assert regions["SMALLER"].tolist() == regions["RIGHT" if reverse else "LEFT"].tolist()
+    assert len(regions["SMALLER"]) < count / 4
+    with pytest.raises(ManifoldError, match="region side"):
+        cut(polygons, surface, track, region_side="INSIDE")
+
+
+def test_a_dense_nearly_straight_curve_is_cut_as_its_straight_pieces():
+    """Samples inside a face bending by less than the dissolving distance are no vertices of the
+    cut (they would make slivers only); those bending by more all are."""
+    vertices, faces = grid(1)
+    polygons, surface = Polygons.from_faces(vertices, faces), MeshSurface(vertices, faces)
+    x = np.linspace(0.05, 0.95, 200)
+    chains = []
+    for wiggle in (1e-2, 1e-8):
+        points, _ = surface.closest_points(np.stack([x, 0.3 + wiggle * np.sin(40 * x), 0 * x], axis=1))
+        result = cut(polygons, surface, trace(surface, points), dissolve=1e-6)
+        sides = {tuple(sorted(e)) for e in directed_edges(result.polygons)}
+        assert all(tuple(edge) in sides for edge in result.edges.tolist())
+        chains.append(len(result.chains[0]))
+    assert chains[0] >= 190 and chains[1] <= 4
