@@ -55,18 +55,19 @@ def colour_cut(mesh, index, along=None, within=0.0):
 
 def live_curve(torus, positions, **options):
     """A live curve on the torus through empties at `positions`, active."""
+    empties = []
     for i, location in enumerate(positions):
-        empty = bpy.data.objects.new(f"Empty.{i:03d}", None)
+        empty = bpy.data.objects.new(f"Control.{i:03d}", None)
         empty.location = tuple(location)
         bpy.context.collection.objects.link(empty)
+        empties.append(empty)
     select_only(torus)
-    for obj in bpy.data.objects:
-        if obj.type == 'EMPTY':
-            obj.select_set(True)
+    for empty in empties:
+        empty.select_set(True)
     bpy.ops.mbezier.add_mesh_curve('EXEC_DEFAULT', offset=0.0, **options)
     curve = bpy.context.active_object
-    for obj in [o for o in bpy.data.objects if o.type == 'EMPTY']:
-        bpy.data.objects.remove(obj)
+    for empty in empties:
+        bpy.data.objects.remove(empty)
     select_only(curve)
     return curve
 
@@ -96,7 +97,7 @@ def main(out):
     drawing = bpy.context.active_object
     assert bpy.ops.mbezier.cut_curve_into_mesh('EXEC_DEFAULT', select=True) == {'FINISHED'}
     colour_cut(torus.data, 2)
-    sweep = np.radians([-160.0, -125.0, -95.0, -60.0])         # an open curve over the front, grooved
+    sweep = np.radians([-112.0, -92.0, -72.0, -52.0])           # an open curve over the front, grooved
     front = np.stack([1.05 * np.cos(sweep), 1.05 * np.sin(sweep), [0.30, 0.40, 0.36, 0.40]], axis=1)
     panel = live_curve(torus, front, samples=96)
     line = world_polyline(panel)[:-1]
