@@ -142,17 +142,25 @@ def cut(polygons, surface, tracks, triangulated=False, dissolve=DISSOLVE, snap=S
 
 
 def _check_edges(result):
-    """Every cut edge is an edge of the new faces (the cut is made before the mesh is written, so
-    a cut that went wrong stops here, with the mesh as it was)."""
+    """Every cut edge is an edge of the new faces, or of old faces where the curve ran along old
+    edges (the cut is made before the mesh is written, so a cut that went wrong stops here, with
+    the mesh as it was)."""
     polygons = result.polygons
-    if not len(result.edges):
-        return
-    touching = np.unique(polygons.loop_face[np.isin(polygons.loop_vertex, np.unique(result.edges))])
-    sides = set()
-    for f in touching[touching >= 0].tolist():
-        face = polygons.face(f).tolist()
-        sides.update((min(u, v), max(u, v)) for u, v in zip(face, face[1:] + face[:1]))
+
+    def sides_of(faces):
+        found = set()
+        for f in faces:
+            face = polygons.face(f).tolist()
+            found.update((min(u, v), max(u, v)) for u, v in zip(face, face[1:] + face[:1]))
+        return found
+
+    sides = sides_of(range(result.first_new_face, polygons.face_count))
     missing = [tuple(edge) for edge in result.edges.tolist() if tuple(edge) not in sides]
+    if missing:                                   # along old edges: look at the old faces there
+        loops = np.flatnonzero(np.isin(polygons.loop_vertex, np.unique(missing)))
+        touching = np.unique(np.searchsorted(polygons.loop_start, loops, side="right") - 1)
+        sides = sides_of(touching[touching >= 0].tolist())
+        missing = [edge for edge in missing if edge not in sides]
     if missing:
         raise ManifoldError(f"cut: {len(missing)} edges along the curve are missing from the cut faces (between "
                             f"vertices {missing[0][0]} and {missing[0][1]}); the mesh is left as it was")
