@@ -129,16 +129,17 @@ def is_live_drawing(obj):
     return settings is not None and settings.kind != 'NONE' and obj.type == 'CURVE'
 
 
-def _settings_for_mapping(obj, depsgraph):
-    """(strokes, the mesh's geometry, the anchor's matrix) of a live drawing, read now; raises
-    ManifoldError where something it needs is gone."""
+def _mapping_job(obj, depsgraph, progress=None, fast_first=False):
+    """The engine work of mapping a live drawing again (`drawing_job`), its strokes, mesh and
+    anchor read now; raises ManifoldError where something it needs is gone."""
     settings = getattr(obj, SETTINGS)
     if settings.mesh is None or settings.mesh.type != 'MESH':
         raise manifolds.ManifoldError("the drawing's mesh is gone")
     if settings.anchor is None:
         raise manifolds.ManifoldError("the drawing's anchor is gone: choose another object as its anchor")
     geometry = read_geometry(settings.mesh, depsgraph or bpy.context.evaluated_depsgraph_get())
-    return strokes_from_text(settings.strokes), geometry, settings.anchor.matrix_world
+    return drawing_job(geometry, strokes_from_text(settings.strokes), settings.anchor.matrix_world, settings.size,
+                       settings.rotation, settings.geodesic, settings.samples, progress, fast_first)
 
 
 def _failed(settings, error):
@@ -153,9 +154,7 @@ def remap(obj, depsgraph=None):
     settings = getattr(obj, SETTINGS)
     WORKER.supersede(live.key(obj))
     try:
-        strokes, geometry, matrix = _settings_for_mapping(obj, depsgraph)
-        job = drawing_job(geometry, strokes, matrix, settings.size, settings.rotation, settings.geodesic,
-                          settings.samples)
+        job = _mapping_job(obj, depsgraph)
         with WORKER.engine():
             result = job(lambda: False)
     except manifolds.ManifoldError as error:
@@ -172,9 +171,7 @@ def remap_later(obj, depsgraph=None):
         return remap(obj, depsgraph)
     settings = getattr(obj, SETTINGS)
     try:
-        strokes, geometry, matrix = _settings_for_mapping(obj, depsgraph)
-        job = drawing_job(geometry, strokes, matrix, settings.size, settings.rotation, settings.geodesic,
-                          settings.samples, live.reporter(live.key(obj)), fast_first=True)
+        job = _mapping_job(obj, depsgraph, live.reporter(live.key(obj)), fast_first=True)
     except manifolds.ManifoldError as error:
         return _failed(settings, error)
     live.submit(live.key(obj), job)
@@ -210,9 +207,7 @@ def reread(obj, depsgraph=None):
     try:
         strokes = pencil_strokes(settings.pencil, bpy.context.scene.frame_current, settings.plane)
     except manifolds.ManifoldError as error:
-        if settings.status != str(error):
-            settings.status = str(error)
-        return settings.status
+        return _failed(settings, error)
     with updates_suspended(settings):
         settings.strokes = strokes_to_text(strokes)
     return remap_later(obj, depsgraph)
